@@ -1,0 +1,53 @@
+#pragma once
+// Where tests find their data: ../shared/data (or $TOONFACE_DATA) for real assets, the project's
+// own files under the source root. Tests that need real data call TOONFACE_REQUIRE_DATA first.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace toonface::test {
+
+/// The real-data folder, or "" when absent.
+inline std::string data_dir() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env) {
+    return fs::is_directory(env) ? std::string(env) : std::string();
+  }
+  fs::path shared = fs::path(TOONFACE_SOURCE_DIR) / ".." / "shared" / "data";
+  return fs::is_directory(shared) ? fs::weakly_canonical(shared).string() : std::string();
+}
+
+/// A path inside the real-data folder, or "" when that file is absent.
+inline std::string data_file(const std::string& relative) {
+  std::string dir = data_dir();
+  if (dir.empty()) return {};
+  std::string path = dir + "/" + relative;
+  return std::filesystem::exists(path) ? path : std::string();
+}
+
+/// A path inside the project's source tree.
+inline std::string source_file(const std::string& relative) {
+  return std::string(TOONFACE_SOURCE_DIR) + "/" + relative;
+}
+
+/// A fresh scratch folder for one test.
+inline std::string scratch_dir(const std::string& name) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::temp_directory_path() / ("toonface_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+}  // namespace toonface::test
+
+/// Skips the current test with a reason when the real-data file \p relative is absent.
+#define TOONFACE_REQUIRE_DATA(relative)                                                          \
+  do {                                                                                           \
+    if (::toonface::test::data_file(relative).empty())                                           \
+      GTEST_SKIP() << "needs ../shared/data/" << (relative) << " (set TOONFACE_DATA); absent here"; \
+  } while (0)

@@ -1,0 +1,17 @@
+# The toonface binary: one file per subcommand in tools/toonface/.
+file(GLOB cmd_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/toonface/*.cpp)
+add_executable(toonface ${cmd_srcs})
+target_compile_options(toonface PRIVATE ${TOONFACE_WARNINGS})
+target_compile_definitions(toonface PRIVATE TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(toonface PRIVATE toonface_avatar toonface_capture toonface_tracking toonface_render
+                      CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc opencv_videoio)
+
+# Benchmarks: one executable per file in tools/bench/.
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+foreach(src ${bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(bench_${name} ${src})
+  target_link_libraries(bench_${name} PRIVATE toonface_avatar toonface_capture toonface_tracking
+                        toonface_render benchmark::benchmark opencv_imgcodecs opencv_videoio)
+  target_compile_definitions(bench_${name} PRIVATE TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

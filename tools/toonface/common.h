@@ -1,0 +1,40 @@
+#pragma once
+// Helpers shared by the subcommands: finding the data folder, writing reports, progress bars.
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <optional>
+#include <string>
+
+namespace toonface::cli {
+
+/// \brief The data folder (the layout of ../shared/data): \p flag if given, else $TOONFACE_DATA,
+/// else ../shared/data beside the project root; std::nullopt when none exists (built-in assets).
+std::optional<std::string> find_data_dir(const std::string& flag = "");
+
+/// \brief The project's source root (for committed annotations and models under it).
+std::string project_root();
+
+/// \brief Writes \p report as pretty JSON. \throw std::runtime_error if the file cannot be written.
+void write_report(const nlohmann::json& report, const std::string& path);
+
+/// \brief A one-line progress bar on stderr (only when stderr is a terminal, else silent).
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, long total);
+  void update(long done);
+  void finish();
+
+ private:
+  std::string label_;
+  long total_;
+  bool tty_;
+  int last_percent_ = -1;
+};
+
+/// Seconds since \p start.
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace toonface::cli
