@@ -25,23 +25,25 @@ void validate(const Mesh& mesh, const std::string& what) {
   if (!mesh.positions.allFinite()) {
     for (int v = 0; v < n; ++v)
       if (!mesh.positions.row(v).allFinite())
-        throw std::invalid_argument(what + ": vertex " + std::to_string(v) + " has a NaN or infinite coordinate");
+        throw std::invalid_argument(what + ": vertex " + std::to_string(v) +
+                                    " has a NaN or infinite coordinate");
   }
   for (int t = 0; t < mesh.triangle_count(); ++t)
     for (int k = 0; k < 3; ++k) {
       int v = mesh.triangles(t, k);
       if (v < 0 || v >= n)
-        throw std::invalid_argument(what + ": triangle " + std::to_string(t) + " uses vertex " + std::to_string(v) +
-                                    ", out of range [0, " + std::to_string(n) + ")");
+        throw std::invalid_argument(what + ": triangle " + std::to_string(t) + " uses vertex " +
+                                    std::to_string(v) + ", out of range [0, " + std::to_string(n) + ")");
     }
   if (mesh.has_uvs() && mesh.uvs.rows() != n)
-    throw std::invalid_argument(what + ": " + std::to_string(mesh.uvs.rows()) + " UVs for " + std::to_string(n) +
-                                " vertices");
+    throw std::invalid_argument(what + ": " + std::to_string(mesh.uvs.rows()) + " UVs for " +
+                                std::to_string(n) + " vertices");
   std::vector<char> seen(n, 0);
   for (int f : mesh.features) {
     if (f < 0 || f >= n)
       throw std::invalid_argument(what + ": feature vertex " + std::to_string(f) + " out of range");
-    if (seen[f]) throw std::invalid_argument(what + ": feature vertex " + std::to_string(f) + " listed twice");
+    if (seen[f])
+      throw std::invalid_argument(what + ": feature vertex " + std::to_string(f) + " listed twice");
     seen[f] = 1;
   }
 }
@@ -62,7 +64,8 @@ struct CellHash {
 };
 
 CellKey cell_of(const Eigen::Vector3d& p, double cell) {
-  return {static_cast<std::int64_t>(std::floor(p.x() / cell)), static_cast<std::int64_t>(std::floor(p.y() / cell)),
+  return {static_cast<std::int64_t>(std::floor(p.x() / cell)),
+          static_cast<std::int64_t>(std::floor(p.y() / cell)),
           static_cast<std::int64_t>(std::floor(p.z() / cell))};
 }
 
@@ -110,10 +113,12 @@ Mesh weld(const Mesh& mesh, double tolerance, std::vector<int>* old_to_new) {
     if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) tris.push_back(f);
   }
   out.triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (size_t t = 0; t < tris.size(); ++t) out.triangles.row(static_cast<Eigen::Index>(t)) = tris[t].transpose();
+  for (size_t t = 0; t < tris.size(); ++t)
+    out.triangles.row(static_cast<Eigen::Index>(t)) = tris[t].transpose();
   for (int f : mesh.features) {
     int w = map[f];
-    if (std::find(out.features.begin(), out.features.end(), w) == out.features.end()) out.features.push_back(w);
+    if (std::find(out.features.begin(), out.features.end(), w) == out.features.end())
+      out.features.push_back(w);
   }
   if (old_to_new) *old_to_new = std::move(map);
   return out;
@@ -165,7 +170,8 @@ Mesh submesh(const Mesh& mesh, const std::vector<int>& vertices, std::vector<int
     if (f.minCoeff() >= 0) tris.push_back(f);
   }
   out.triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (size_t t = 0; t < tris.size(); ++t) out.triangles.row(static_cast<Eigen::Index>(t)) = tris[t].transpose();
+  for (size_t t = 0; t < tris.size(); ++t)
+    out.triangles.row(static_cast<Eigen::Index>(t)) = tris[t].transpose();
   for (int f : mesh.features)
     if (old_to_new[f] >= 0) out.features.push_back(old_to_new[f]);
   if (new_to_old) *new_to_old = vertices;

@@ -16,7 +16,8 @@ namespace {
 
 std::string read_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error("cannot read '" + path + "': no such file");
-  if (std::filesystem::is_directory(path)) throw std::runtime_error("cannot read '" + path + "': is a folder");
+  if (std::filesystem::is_directory(path))
+    throw std::runtime_error("cannot read '" + path + "': is a folder");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read '" + path + "': permission denied or unreadable");
   std::ostringstream ss;
@@ -94,7 +95,9 @@ Mesh parse_obj(const std::string& text, const std::string& name) {
       Eigen::Vector3d p;
       for (int k = 0; k < 3; ++k)
         if (!parse_double(r.token(), p[k])) obj_error(name, line_no, "malformed vertex position");
-      if (!p.allFinite()) obj_error(name, line_no, "vertex " + std::to_string(v.size() + 1) + " has a NaN or infinite coordinate");
+      if (!p.allFinite())
+        obj_error(name, line_no,
+                  "vertex " + std::to_string(v.size() + 1) + " has a NaN or infinite coordinate");
       v.push_back(p);
     } else if (key == "vt") {
       Eigen::Vector2d t;
@@ -109,18 +112,22 @@ Mesh parse_obj(const std::string& text, const std::string& name) {
         std::string_view tok = r.token();
         size_t slash = tok.find('/');
         long vi = 0, ti = 0;
-        if (!parse_int(tok.substr(0, slash), vi) || vi == 0) obj_error(name, line_no, "malformed face index '" + std::string(tok) + "'");
+        if (!parse_int(tok.substr(0, slash), vi) || vi == 0)
+          obj_error(name, line_no, "malformed face index '" + std::string(tok) + "'");
         if (vi < 0) vi += static_cast<long>(v.size()) + 1;  // relative index
         if (vi < 1 || vi > static_cast<long>(v.size()))
-          obj_error(name, line_no, "face uses vertex " + std::string(tok.substr(0, slash)) + ", out of range (" +
-                                       std::to_string(v.size()) + " vertices so far)");
+          obj_error(name, line_no,
+                    "face uses vertex " + std::string(tok.substr(0, slash)) + ", out of range (" +
+                        std::to_string(v.size()) + " vertices so far)");
         if (slash != std::string_view::npos) {
           std::string_view rest = tok.substr(slash + 1);
           std::string_view ts = rest.substr(0, rest.find('/'));
           if (!ts.empty()) {
-            if (!parse_int(ts, ti) || ti == 0) obj_error(name, line_no, "malformed texture index '" + std::string(tok) + "'");
+            if (!parse_int(ts, ti) || ti == 0)
+              obj_error(name, line_no, "malformed texture index '" + std::string(tok) + "'");
             if (ti < 0) ti += static_cast<long>(vt.size()) + 1;
-            if (ti < 1 || ti > static_cast<long>(vt.size())) obj_error(name, line_no, "face uses texture coordinate out of range");
+            if (ti < 1 || ti > static_cast<long>(vt.size()))
+              obj_error(name, line_no, "face uses texture coordinate out of range");
           }
         }
         poly_v.push_back(vi - 1);
@@ -132,7 +139,8 @@ Mesh parse_obj(const std::string& text, const std::string& name) {
         if (poly_t[k] >= 0 && vertex_uv[poly_v[k]] < 0) vertex_uv[poly_v[k]] = static_cast<int>(poly_t[k]);
       }
       for (size_t k = 1; k + 1 < poly_v.size(); ++k)  // fan triangulation
-        tris.emplace_back(static_cast<int>(poly_v[0]), static_cast<int>(poly_v[k]), static_cast<int>(poly_v[k + 1]));
+        tris.emplace_back(static_cast<int>(poly_v[0]), static_cast<int>(poly_v[k]),
+                          static_cast<int>(poly_v[k + 1]));
     }
     // Other statements (vn, g, o, s, usemtl, mtllib, l, p) carry nothing we use.
   }
@@ -142,7 +150,8 @@ Mesh parse_obj(const std::string& text, const std::string& name) {
   mesh.positions.resize(static_cast<Eigen::Index>(v.size()), 3);
   for (size_t i = 0; i < v.size(); ++i) mesh.positions.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
   mesh.triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (size_t i = 0; i < tris.size(); ++i) mesh.triangles.row(static_cast<Eigen::Index>(i)) = tris[i].transpose();
+  for (size_t i = 0; i < tris.size(); ++i)
+    mesh.triangles.row(static_cast<Eigen::Index>(i)) = tris[i].transpose();
   vertex_uv.resize(v.size(), -1);
   // UVs are kept when the faces give one to every vertex that faces use.
   bool all_uv = !vt.empty();
@@ -186,7 +195,8 @@ Mesh parse_ply(const std::string& data, const std::string& name) {
     std::istringstream ls(line);
     std::string word;
     ls >> word;
-    if (word == "format") ls >> format;
+    if (word == "format")
+      ls >> format;
     else if (word == "element") {
       Element e;
       ls >> e.name >> e.count;
@@ -211,7 +221,8 @@ Mesh parse_ply(const std::string& data, const std::string& name) {
   auto type_size = [&](const std::string& t) -> size_t {
     if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
     if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32")
+      return 4;
     if (t == "double" || t == "float64") return 8;
     throw std::runtime_error(name + ": unknown PLY type '" + t + "'");
   };
@@ -227,12 +238,32 @@ Mesh parse_ply(const std::string& data, const std::string& name) {
     pos += sz;
     if (t == "char" || t == "int8") return static_cast<double>(*reinterpret_cast<const std::int8_t*>(p));
     if (t == "uchar" || t == "uint8") return static_cast<double>(*reinterpret_cast<const std::uint8_t*>(p));
-    std::int16_t i16; std::uint16_t u16; std::int32_t i32; std::uint32_t u32; float f; double d;
-    if (t == "short" || t == "int16") { std::memcpy(&i16, p, 2); return i16; }
-    if (t == "ushort" || t == "uint16") { std::memcpy(&u16, p, 2); return u16; }
-    if (t == "int" || t == "int32") { std::memcpy(&i32, p, 4); return i32; }
-    if (t == "uint" || t == "uint32") { std::memcpy(&u32, p, 4); return u32; }
-    if (t == "float" || t == "float32") { std::memcpy(&f, p, 4); return f; }
+    std::int16_t i16;
+    std::uint16_t u16;
+    std::int32_t i32;
+    std::uint32_t u32;
+    float f;
+    double d;
+    if (t == "short" || t == "int16") {
+      std::memcpy(&i16, p, 2);
+      return i16;
+    }
+    if (t == "ushort" || t == "uint16") {
+      std::memcpy(&u16, p, 2);
+      return u16;
+    }
+    if (t == "int" || t == "int32") {
+      std::memcpy(&i32, p, 4);
+      return i32;
+    }
+    if (t == "uint" || t == "uint32") {
+      std::memcpy(&u32, p, 4);
+      return u32;
+    }
+    if (t == "float" || t == "float32") {
+      std::memcpy(&f, p, 4);
+      return f;
+    }
     std::memcpy(&d, p, 8);
     return d;
   };
@@ -253,19 +284,29 @@ Mesh parse_ply(const std::string& data, const std::string& name) {
           if (e.name == "face" && (prop.name == "vertex_indices" || prop.name == "vertex_index")) {
             if (idx.size() < 3) fail("face with fewer than 3 vertices");
             for (size_t k = 1; k + 1 < idx.size(); ++k)
-              tris.emplace_back(static_cast<int>(idx[0]), static_cast<int>(idx[k]), static_cast<int>(idx[k + 1]));
+              tris.emplace_back(static_cast<int>(idx[0]), static_cast<int>(idx[k]),
+                                static_cast<int>(idx[k + 1]));
             for (long k : idx)
               if (k < 0 || k >= static_cast<long>(v.size()))
-                fail("face uses vertex " + std::to_string(k) + ", out of range (" + std::to_string(v.size()) + " vertices)");
+                fail("face uses vertex " + std::to_string(k) + ", out of range (" + std::to_string(v.size()) +
+                     " vertices)");
           }
         } else {
           double x = read_value(prop.type);
           if (e.name != "vertex") continue;
-          if (prop.name == "x") p.x() = x;
-          else if (prop.name == "y") p.y() = x;
-          else if (prop.name == "z") p.z() = x;
-          else if (prop.name == "u" || prop.name == "s" || prop.name == "texture_u") { t.x() = x; has_t = true; }
-          else if (prop.name == "v" || prop.name == "t" || prop.name == "texture_v") { t.y() = x; has_t = true; }
+          if (prop.name == "x")
+            p.x() = x;
+          else if (prop.name == "y")
+            p.y() = x;
+          else if (prop.name == "z")
+            p.z() = x;
+          else if (prop.name == "u" || prop.name == "s" || prop.name == "texture_u") {
+            t.x() = x;
+            has_t = true;
+          } else if (prop.name == "v" || prop.name == "t" || prop.name == "texture_v") {
+            t.y() = x;
+            has_t = true;
+          }
         }
       }
       if (e.name == "vertex") {
@@ -281,7 +322,8 @@ Mesh parse_ply(const std::string& data, const std::string& name) {
   mesh.positions.resize(static_cast<Eigen::Index>(v.size()), 3);
   for (size_t i = 0; i < v.size(); ++i) mesh.positions.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
   mesh.triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
-  for (size_t i = 0; i < tris.size(); ++i) mesh.triangles.row(static_cast<Eigen::Index>(i)) = tris[i].transpose();
+  for (size_t i = 0; i < tris.size(); ++i)
+    mesh.triangles.row(static_cast<Eigen::Index>(i)) = tris[i].transpose();
   if (uv.size() == v.size()) {
     mesh.uvs.resize(mesh.positions.rows(), 2);
     for (size_t i = 0; i < uv.size(); ++i) mesh.uvs.row(static_cast<Eigen::Index>(i)) = uv[i].transpose();
@@ -349,9 +391,11 @@ void write_mesh(const Mesh& mesh, const std::string& path) {
     }
   } else {
     out << "ply\nformat binary_little_endian 1.0\ncomment written by toonface\n"
-        << "element vertex " << mesh.positions.rows() << "\nproperty float x\nproperty float y\nproperty float z\n";
+        << "element vertex " << mesh.positions.rows()
+        << "\nproperty float x\nproperty float y\nproperty float z\n";
     if (mesh.has_uvs()) out << "property float u\nproperty float v\n";
-    out << "element face " << mesh.triangles.rows() << "\nproperty list uchar int vertex_indices\nend_header\n";
+    out << "element face " << mesh.triangles.rows()
+        << "\nproperty list uchar int vertex_indices\nend_header\n";
     for (Eigen::Index v = 0; v < mesh.positions.rows(); ++v) {
       float p[5] = {static_cast<float>(mesh.positions(v, 0)), static_cast<float>(mesh.positions(v, 1)),
                     static_cast<float>(mesh.positions(v, 2)), 0, 0};
@@ -386,10 +430,12 @@ std::vector<int> read_landmarks(const std::string& path) {
     std::string_view second = r.token();
     long value = 0;
     if (!parse_int(second.empty() ? first : second, value) || !r.at_end() || value < 0 || value > INT32_MAX)
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected a vertex index, got '" + line + "'");
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected a vertex index, got '" +
+                               line + "'");
     if (!second.empty()) {
       long k;
-      if (!parse_int(first, k)) throw std::runtime_error(path + ":" + std::to_string(line_no) + ": malformed line '" + line + "'");
+      if (!parse_int(first, k))
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": malformed line '" + line + "'");
     }
     out.push_back(static_cast<int>(value));
   }
@@ -414,9 +460,12 @@ void check_landmarks(const std::vector<int>& landmarks, int vertex_count, const 
   for (size_t k = 0; k < landmarks.size(); ++k) {
     int v = landmarks[k];
     if (v < 0 || v >= vertex_count)
-      throw std::invalid_argument(what + ": landmark " + std::to_string(k) + " is vertex " + std::to_string(v) +
-                                  ", out of range [0, " + std::to_string(vertex_count) + ")");
-    if (seen[v]) throw std::invalid_argument(what + ": landmark " + std::to_string(k) + " repeats vertex " + std::to_string(v));
+      throw std::invalid_argument(what + ": landmark " + std::to_string(k) + " is vertex " +
+                                  std::to_string(v) + ", out of range [0, " + std::to_string(vertex_count) +
+                                  ")");
+    if (seen[v])
+      throw std::invalid_argument(what + ": landmark " + std::to_string(k) + " repeats vertex " +
+                                  std::to_string(v));
     seen[v] = 1;
   }
 }

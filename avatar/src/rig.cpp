@@ -22,8 +22,8 @@ int ShapeSet::find(const std::string& name) const {
 
 Points BlendshapeRig::evaluate(const Eigen::VectorXd& weights) const {
   if (weights.size() != expressions.size())
-    throw std::invalid_argument("rig '" + name + "' has " + std::to_string(expressions.size()) + " expressions, got " +
-                                std::to_string(weights.size()) + " weights");
+    throw std::invalid_argument("rig '" + name + "' has " + std::to_string(expressions.size()) +
+                                " expressions, got " + std::to_string(weights.size()) + " weights");
   Points out = neutral.positions;
   for (int i = 0; i < expressions.size(); ++i)
     if (weights[i] != 0.0) out += weights[i] * expressions.deltas[i];
@@ -70,7 +70,8 @@ void require_file(const fs::path& p, const std::string& what) {
 
 BlendshapeRig load_ict_pack(const std::string& folder) {
   const fs::path dir(folder);
-  const fs::path obj = dir / "head_skin.obj", bin = dir / "head_skin_shapes.bin", lm = dir / "landmarks_ibug68.txt";
+  const fs::path obj = dir / "head_skin.obj", bin = dir / "head_skin_shapes.bin",
+                 lm = dir / "landmarks_ibug68.txt";
   for (const auto& p : {obj, bin, lm}) require_file(p, "ICT-FaceKit pack");
   BlendshapeRig rig;
   rig.name = "ict";
@@ -86,11 +87,13 @@ BlendshapeRig load_ict_pack(const std::string& folder) {
   const std::uint32_t version = header[0], nverts = header[1], nshapes = header[2];
   if (version != 1) fail("unsupported version " + std::to_string(version));
   if (nverts != static_cast<std::uint32_t>(rig.neutral.vertex_count()))
-    fail(std::to_string(nverts) + " vertices, but head_skin.obj has " + std::to_string(rig.neutral.vertex_count()));
+    fail(std::to_string(nverts) + " vertices, but head_skin.obj has " +
+         std::to_string(rig.neutral.vertex_count()));
   if (nshapes == 0 || nshapes > 10000) fail("implausible shape count " + std::to_string(nshapes));
   const auto expected = 16 + 32ull * nshapes + 12ull * nverts * (1 + nshapes);
   if (fs::file_size(bin) != expected)
-    fail("size " + std::to_string(fs::file_size(bin)) + " bytes, expected " + std::to_string(expected) + " (truncated?)");
+    fail("size " + std::to_string(fs::file_size(bin)) + " bytes, expected " + std::to_string(expected) +
+         " (truncated?)");
   std::vector<std::string> names(nshapes);
   for (auto& name : names) {
     char buf[33] = {0};
@@ -99,7 +102,8 @@ BlendshapeRig load_ict_pack(const std::string& folder) {
   }
   std::vector<float> block(3ull * nverts);
   auto read_points = [&]() {
-    in.read(reinterpret_cast<char*>(block.data()), static_cast<std::streamsize>(block.size() * sizeof(float)));
+    in.read(reinterpret_cast<char*>(block.data()),
+            static_cast<std::streamsize>(block.size() * sizeof(float)));
     if (!in) fail("truncated");
     Points p(nverts, 3);
     for (std::uint32_t v = 0; v < nverts; ++v)
@@ -118,7 +122,8 @@ BlendshapeRig load_ict_pack(const std::string& folder) {
   }
   rig.neutral.features = read_landmarks(lm.string());
   if (rig.neutral.features.size() != 68)
-    throw std::runtime_error(lm.string() + ": expected 68 landmarks, got " + std::to_string(rig.neutral.features.size()));
+    throw std::runtime_error(lm.string() + ": expected 68 landmarks, got " +
+                             std::to_string(rig.neutral.features.size()));
   check_landmarks(rig.neutral.features, rig.neutral.vertex_count(), lm.string());
   validate(rig);
   return rig;
@@ -126,19 +131,19 @@ BlendshapeRig load_ict_pack(const std::string& folder) {
 
 const std::vector<std::string>& jeeliz_names() {
   static const std::vector<std::string> names = {
-      "smileRight",       "smileLeft",  "eyeBrowLeftDown", "eyeBrowRightDown", "eyeBrowLeftUp", "eyeBrowRightUp",
-      "mouthOpen",        "mouthRound", "eyeRightClose",   "eyeLeftClose",     "mouthNasty"};
+      "smileRight", "smileLeft",  "eyeBrowLeftDown", "eyeBrowRightDown", "eyeBrowLeftUp", "eyeBrowRightUp",
+      "mouthOpen",  "mouthRound", "eyeRightClose",   "eyeLeftClose",     "mouthNasty"};
   return names;
 }
 
 const std::vector<ArkitDrive>& jeeliz_from_arkit() {
   // ../shared/data/README.md's table; left/right are the character's own on both sides.
   static const std::vector<ArkitDrive> drives = {
-      {0, "mouthSmile_R", 1.0},   {1, "mouthSmile_L", 1.0},   {2, "browDown_L", 1.0},
-      {3, "browDown_R", 1.0},     {4, "browInnerUp_L", 0.5},  {4, "browOuterUp_L", 0.5},
-      {5, "browInnerUp_R", 0.5},  {5, "browOuterUp_R", 0.5},  {6, "jawOpen", 1.0},
-      {7, "mouthFunnel", 0.5},    {7, "mouthPucker", 0.5},    {8, "eyeBlink_R", 1.0},
-      {9, "eyeBlink_L", 1.0},     {10, "mouthUpperUp_L", 0.5}, {10, "mouthUpperUp_R", 0.5}};
+      {0, "mouthSmile_R", 1.0},  {1, "mouthSmile_L", 1.0},    {2, "browDown_L", 1.0},
+      {3, "browDown_R", 1.0},    {4, "browInnerUp_L", 0.5},   {4, "browOuterUp_L", 0.5},
+      {5, "browInnerUp_R", 0.5}, {5, "browOuterUp_R", 0.5},   {6, "jawOpen", 1.0},
+      {7, "mouthFunnel", 0.5},   {7, "mouthPucker", 0.5},     {8, "eyeBlink_R", 1.0},
+      {9, "eyeBlink_L", 1.0},    {10, "mouthUpperUp_L", 0.5}, {10, "mouthUpperUp_R", 0.5}};
   return drives;
 }
 

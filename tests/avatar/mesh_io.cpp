@@ -17,7 +17,8 @@ std::string write_text(const std::string& dir, const std::string& name, const st
 }  // namespace
 
 TEST(MeshIo, QuadsAreTriangulatedAndUvsKept) {
-  Mesh m = parse_obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
+  Mesh m =
+      parse_obj("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
   EXPECT_EQ(m.vertex_count(), 4);
   EXPECT_EQ(m.triangle_count(), 2);
   ASSERT_TRUE(m.has_uvs());
@@ -48,7 +49,8 @@ TEST(MeshIo, BadObjInputsThrowClearErrors) {
 
 TEST(MeshIo, ObjAndPlyRoundTrip) {
   std::string dir = test::scratch_dir("mesh_io");
-  Mesh m = parse_obj("v 0 0 0\nv 1 0 0\nv 1 1 0.5\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
+  Mesh m =
+      parse_obj("v 0 0 0\nv 1 0 0\nv 1 1 0.5\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
   for (const char* ext : {".obj", ".ply"}) {
     write_mesh(m, dir + "/m" + ext);
     Mesh r = read_mesh(dir + "/m" + ext);
@@ -73,8 +75,9 @@ TEST(MeshIo, LandmarkFiles) {
 
 TEST(Mesh, WeldMergesDuplicatesAndComponentsCount) {
   // Two triangles sharing an edge but with duplicated vertices, plus a separate triangle.
-  Mesh m = parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 5 5 5\nv 6 5 5\nv 5 6 5\n"
-                     "f 1 2 3\nf 4 6 5\nf 7 8 9\n");
+  Mesh m = parse_obj(
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 5 5 5\nv 6 5 5\nv 5 6 5\n"
+      "f 1 2 3\nf 4 6 5\nf 7 8 9\n");
   int count = 0;
   connected_components(m, &count);
   EXPECT_EQ(count, 3);

@@ -46,8 +46,8 @@ inline std::string scratch_dir(const std::string& name) {
 }  // namespace toonface::test
 
 /// Skips the current test with a reason when the real-data file \p relative is absent.
-#define TOONFACE_REQUIRE_DATA(relative)                                                          \
-  do {                                                                                           \
-    if (::toonface::test::data_file(relative).empty())                                           \
+#define TOONFACE_REQUIRE_DATA(relative)                                                             \
+  do {                                                                                              \
+    if (::toonface::test::data_file(relative).empty())                                              \
       GTEST_SKIP() << "needs ../shared/data/" << (relative) << " (set TOONFACE_DATA); absent here"; \
   } while (0)

@@ -6,5 +6,13 @@
 namespace toonface::cli {
 
 void add_remesh_command(CLI::App& app);
+void add_assets_command(CLI::App& app);
+void add_build_pca_command(CLI::App& app);
+void add_train_asm_command(CLI::App& app);
+void add_eval_landmarks_command(CLI::App& app);
+void add_eval_video_command(CLI::App& app);
+void add_annotate_command(CLI::App& app);
+void add_devices_command(CLI::App& app);
+void add_eval_weights_command(CLI::App& app);
 
 }  // namespace toonface::cli

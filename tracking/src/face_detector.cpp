@@ -1,5 +1,7 @@
 #include "tracking/face_detector.h"
 
+#include "tracking/landmarks.h"
+
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
 

@@ -24,10 +24,10 @@ using TexCoords = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
 /// Requires (checked by validate()): every triangle index in [0, vertices), finite positions,
 /// uvs empty or one row per vertex, features in range and distinct.
 struct Mesh {
-  Points positions;            ///< n x 3
-  Triangles triangles;         ///< m x 3
-  TexCoords uvs;               ///< empty, or n x 2
-  std::vector<int> features;   ///< feature (landmark) vertices, e.g. the 68 iBUG points; may be empty
+  Points positions;           ///< n x 3
+  Triangles triangles;        ///< m x 3
+  TexCoords uvs;              ///< empty, or n x 2
+  std::vector<int> features;  ///< feature (landmark) vertices, e.g. the 68 iBUG points; may be empty
 
   int vertex_count() const { return static_cast<int>(positions.rows()); }
   int triangle_count() const { return static_cast<int>(triangles.rows()); }

@@ -33,11 +33,11 @@ struct ShapeSet {
 /// Requires: every delta has neutral.vertex_count() rows; landmarks are neutral.features.
 /// Ensures: evaluate() with all weights 0 returns neutral.positions exactly.
 struct BlendshapeRig {
-  std::string name;          ///< e.g. "ict", "jeeliz:boy", "builtin-human"
-  Mesh neutral;              ///< neutral.features holds the 68 iBUG landmark vertices (or empty)
-  ShapeSet expressions;      ///< named with ARKit names where known
-  ShapeSet identities;       ///< identity modes (empty for cartoon rigs)
-  Image texture;             ///< empty when the asset has none
+  std::string name;      ///< e.g. "ict", "jeeliz:boy", "builtin-human"
+  Mesh neutral;          ///< neutral.features holds the 68 iBUG landmark vertices (or empty)
+  ShapeSet expressions;  ///< named with ARKit names where known
+  ShapeSet identities;   ///< identity modes (empty for cartoon rigs)
+  Image texture;         ///< empty when the asset has none
 
   int vertex_count() const { return neutral.vertex_count(); }
   /// \brief V0 + sum beta_i dV_i. \pre weights.size() == expressions.size().

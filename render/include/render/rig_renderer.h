@@ -1,0 +1,139 @@
+#pragma once
+/// \file rig_renderer.h
+/// \brief Draws a blendshape rig as a cartoon: toon-ramp shading, an ink outline (screen-space depth edges),
+/// its texture where it has one, posed by the solver's head pose, read back as a BGR image.
+
+#include <avatar/rig.h>
+#include <render/gl_context.h>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace toonface {
+
+/// \brief A rigid head pose, as the solver estimates it.
+///
+/// Rotations are right-handed about the rig's own axes (x to the character's left = the viewer's
+/// right, y up, z out of the face towards the viewer), applied as R = Ry(yaw) * Rx(pitch) * Rz(roll)
+/// about the head's centre: yaw > 0 turns the face to the viewer's right, pitch > 0 tilts it down,
+/// roll > 0 tilts the top of the head to the viewer's left.
+/// translation moves the head in camera space (x right, y up, z towards the viewer) in units of the
+/// neutral head's height (bounding box), so the same pose suits every rig. Zero pose = framed, facing the
+/// camera.
+struct HeadPose {
+  double yaw = 0;
+  double pitch = 0;
+  double roll = 0;
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+
+/// \brief R = Ry(yaw) * Rx(pitch) * Rz(roll) (see HeadPose).
+Eigen::Matrix3d rotation_matrix(const HeadPose& pose);
+
+/// \brief How RigRenderer draws.
+struct RenderOptions {
+  int width = 400;  ///< output image size in pixels
+  int height = 300;
+  cv::Vec3b background{238, 226, 214};  ///< BGR
+  double field_of_view_deg = 25;        ///< vertical
+  double margin = 1.08;                 ///< framing: the neutral head's box fills 1/margin of the view
+  bool outline = true;
+  float outline_px = 2.0f;                      ///< ink line width at height 300 (scales with height)
+  cv::Vec3f base_color{0.98f, 0.80f, 0.66f};    ///< RGB 0..1, for rigs without a texture
+  Eigen::Vector3d light = {-0.45, 0.55, 0.70};  ///< direction towards the key light, camera space
+};
+
+/// \brief Extra things drawn over the avatar: a camera inset with the tracked landmarks, text lines.
+struct RenderOverlay {
+  cv::Mat camera;                      ///< BGR camera frame for the inset (bottom right); empty: none
+  std::vector<cv::Point2f> landmarks;  ///< in camera-frame pixels (68 iBUG points are joined as contours)
+  std::vector<std::string> text;       ///< lines at the top left, e.g. "fps 212  latency 4.1 ms"
+};
+
+/// \brief Milliseconds the last render() spent per step.
+struct RenderTimings {
+  double blend_ms = 0;     ///< CPU: blendshapes, normals, upload (0 when the weights did not change)
+  double draw_ms = 0;      ///< GL: issuing the draws
+  double readback_ms = 0;  ///< GL: finishing the frame, copying it out (llvmpipe draws here), inking it
+  double overlay_ms = 0;   ///< CPU: inset and text
+};
+
+/// \brief Draws one BlendshapeRig, frame after frame, for weight vectors and head poses.
+///
+/// Represents: the GPU copy of a rig (buffers, texture, shaders, an offscreen framebuffer) plus a CPU
+/// blender that applies the weights (sparse deltas) and recomputes normals across UV seams.
+/// Requires: \p context outlives the renderer; every call comes from the thread that uses the context.
+/// Ensures: render() is deterministic (same input, same pixels) and returns a new CV_8UC3 image of
+/// options.width x options.height; with all weights 0 it draws the rig's neutral.
+class RigRenderer {
+ public:
+  /// \brief Uploads \p rig (it may be destroyed afterwards).
+  /// \throw std::invalid_argument if the rig breaks its invariants (empty, delta counts, ...) or the
+  /// options are out of range; std::runtime_error if the GL driver fails (message names the step).
+  RigRenderer(GlContext& context, const BlendshapeRig& rig, const RenderOptions& options = {});
+  ~RigRenderer();
+  RigRenderer(const RigRenderer&) = delete;
+  RigRenderer& operator=(const RigRenderer&) = delete;
+
+  /// \brief Draws the rig for \p weights (one per rig expression, any real value) at \p pose.
+  /// \throw std::invalid_argument if weights.size() != the rig's expression count or a weight is not finite.
+  cv::Mat render(const Eigen::VectorXd& weights, const HeadPose& pose = {});
+  /// \brief As render(weights, pose), then draws \p overlay over it.
+  cv::Mat render(const Eigen::VectorXd& weights, const HeadPose& pose, const RenderOverlay& overlay);
+
+  /// \brief Sets identity coefficients for rigs with identity modes (a morphable model such as ICT).
+  /// \throw std::invalid_argument if more coefficients than the rig has modes, or not finite.
+  void set_identity(const Eigen::VectorXd& identity);
+
+  const RenderOptions& options() const { return options_; }
+  const std::string& rig_name() const { return rig_name_; }
+  int expression_count() const { return static_cast<int>(shapes_.size()); }
+  bool textured() const { return texture_ != 0; }
+  const RenderTimings& last_timings() const { return timings_; }
+
+ private:
+  struct SparseShape {
+    std::vector<int> vertices;   // vertices the shape moves
+    std::vector<float> offsets;  // 3 per vertex
+  };
+  static SparseShape sparsify(const Points& delta, double tolerance);
+  void blend(const Eigen::VectorXd& weights);
+  void compute_normals();
+  void create_framebuffers();
+  cv::Rect screen_box(const Eigen::Matrix4f& clip_from_model, int pad) const;
+  void destroy_gl();
+
+  GlContext& context_;
+  RenderOptions options_;
+  std::string rig_name_;
+
+  // CPU side.
+  std::vector<float> neutral_;       // the rig's neutral, 3 per vertex
+  std::vector<float> base_;          // neutral + identity, what the expressions add to
+  std::vector<float> positions_;     // current blended positions, 3 per vertex
+  std::vector<float> vertex_data_;   // interleaved position + normal for the GPU, 6 per vertex
+  std::vector<SparseShape> shapes_;  // expressions
+  std::vector<SparseShape> identities_;
+  std::vector<std::uint32_t> triangles_;
+  std::vector<int> weld_;           // vertex -> first vertex at the same position (UV seams)
+  std::vector<float> normal_sums_;  // scratch, 3 per weld group representative
+  Eigen::VectorXd last_weights_;
+  bool dirty_ = true;
+  Eigen::Vector3f center_;             // the head's centre (neutral box), the rotation pivot
+  Eigen::Vector3f box_min_, box_max_;  // box of the current positions (bounds the ink pass)
+  float head_height_ = 1;
+  float camera_distance_ = 1, near_ = 0.1f, far_ = 10;
+
+  // GL side.
+  unsigned vao_ = 0, dynamic_vbo_ = 0, uv_vbo_ = 0, ebo_ = 0, texture_ = 0;
+  unsigned toon_program_ = 0;
+  unsigned fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;  // the offscreen target
+  cv::Mat depth_;                                   // read-back depth (inside the head's box)
+  RenderTimings timings_;
+};
+
+}  // namespace toonface

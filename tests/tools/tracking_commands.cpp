@@ -1,0 +1,76 @@
+// The tracking commands (train-asm, eval-landmarks, eval-video) on bad input: a clear one-line error
+// and a non-zero exit, never a crash.
+#include "test_data.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sys/wait.h>
+
+namespace {
+
+struct Run {
+  int code;
+  std::string output;
+};
+
+Run run(const std::string& args) {
+  std::string cmd = std::string(TOONFACE_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+  int status = p ? pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+void expect_error(const Run& r, const std::string& text) {
+  EXPECT_EQ(r.code, 1) << r.output;  // 1 = caught error (a crash would be a signal)
+  EXPECT_NE(r.output.find("toonface: error:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
+}
+
+// A folder with one face: a valid 68-point .pts and an image.
+std::string face_folder(const std::string& name, const std::string& image_bytes, int points) {
+  std::string dir = toonface::test::scratch_dir(name);
+  std::ofstream(dir + "/a.jpg", std::ios::binary) << image_bytes;
+  std::ofstream pts(dir + "/a.pts");
+  pts << "version: 1\nn_points: " << points << "\n{\n";
+  for (int k = 0; k < points; ++k) pts << 100 + (k % 10) * 5 << " " << 100 + (k / 10) * 5 << "\n";
+  pts << "}\n";
+  return dir;
+}
+
+}  // namespace
+
+TEST(TrackingCommands, UnreadableImage) {
+  std::string dir = face_folder("unreadable", "this is not a jpeg", 68);
+  expect_error(run("eval-landmarks " + dir + " --tracker asm --report " + dir + "/r.json"), "cannot read image");
+}
+
+TEST(TrackingCommands, PtsWithWrongPointCount) {
+  std::string dir = face_folder("wrongcount", "x", 5);
+  expect_error(run("eval-landmarks " + dir + " --tracker asm --report " + dir + "/r.json"), "expected 68");
+}
+
+TEST(TrackingCommands, MissingAndCorruptModel) {
+  std::string dir = toonface::test::scratch_dir("badmodel");
+  std::ofstream(dir + "/corrupt.tfasm") << "TFASM68 garbage";
+  std::string folder = face_folder("badmodel_faces", "x", 68);
+  expect_error(run("eval-landmarks " + folder + " --model " + dir + "/missing.tfasm --report " + dir + "/r.json"),
+               "not found");
+  expect_error(run("eval-landmarks " + folder + " --model " + dir + "/corrupt.tfasm --report " + dir + "/r.json"),
+               "ASM model");
+}
+
+TEST(TrackingCommands, VideoThatCannotBeOpened) {
+  std::string dir = toonface::test::scratch_dir("badvideo");
+  std::ofstream(dir + "/fake.mp4") << "not a video";
+  expect_error(run("eval-video " + dir + "/missing.mp4 --tracker asm --report " + dir + "/r.json"),
+               "cannot open video");
+  expect_error(run("eval-video " + dir + "/fake.mp4 --tracker asm --report " + dir + "/r.json"), "video");
+}
+
+TEST(TrackingCommands, TrainOnMissingFolder) {
+  std::string dir = toonface::test::scratch_dir("badtrain");
+  expect_error(run("train-asm /nonexistent/faces -o " + dir + "/m.tfasm"), "does not exist");
+}

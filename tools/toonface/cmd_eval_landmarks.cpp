@@ -1,0 +1,97 @@
+// toonface eval-landmarks DIR... --tracker asm|dlib [--box detector|ground-truth] --report R.json
+#include "commands.h"
+#include "common.h"
+#include "face_photos.h"
+#include "tracking/face_dataset.h"
+#include "tracking/landmark_tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+namespace toonface::cli {
+namespace {
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+void add_eval_landmarks_command(CLI::App& app) {
+  struct Args {
+    std::vector<std::string> dirs;
+    std::string tracker = "asm", box = "detector", report, model, detector = "dlib", per_face;
+    bool holdout = false;
+    int holdout_every = kHoldoutEvery;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("eval-landmarks", "Measure a landmark tracker on NAME.jpg|png + NAME.pts photos");
+  cmd->add_option("dirs", args->dirs, "folders of annotated photos")->required();
+  cmd->add_option("--tracker", args->tracker, "asm or dlib")->check(CLI::IsMember({"asm", "dlib"}));
+  cmd->add_option("--box", args->box, "detector (default) or ground-truth")
+      ->check(CLI::IsMember({"detector", "ground-truth"}));
+  cmd->add_option("--report", args->report, "JSON report to write")->required();
+  cmd->add_option("--model", args->model, "model file (default: the committed ASM model / Debian's dlib model)");
+  cmd->add_option("--detector", args->detector, "face detector: dlib (HOG) or haar")
+      ->check(CLI::IsMember({"dlib", "haar"}));
+  cmd->add_flag("--holdout", args->holdout,
+                "only the held-out faces of train-asm's split (every --holdout-every-th face by sorted name)");
+  cmd->add_option("--holdout-every", args->holdout_every, "the split's period (as given to train-asm)");
+  cmd->add_option("--per-face", args->per_face, "also write NAME,detected,nme lines to this CSV");
+  cmd->callback([args] {
+    std::vector<FaceFile> files =
+        select_faces(args->dirs, args->holdout ? FaceSplit::holdout : FaceSplit::all, args->holdout_every);
+    std::unique_ptr<LandmarkFitter> fitter = make_landmark_fitter(args->tracker, args->model);
+    PhotoFaceFinder finder(args->detector);
+    std::vector<double> errors, ms;
+    int detected = 0;
+    std::ofstream per_face;
+    if (!args->per_face.empty()) {
+      per_face.open(args->per_face);
+      if (!per_face) throw std::runtime_error("cannot write '" + args->per_face + "'");
+      per_face << "name,detected,nme\n";
+    }
+    ProgressBar bar("eval-landmarks " + args->tracker, static_cast<long>(files.size()));
+    for (const FaceFile& f : files) {
+      cv::Mat image = read_image(f.image);
+      Landmarks truth = read_pts(f.pts);
+      if (!(interocular_distance(truth) > 0)) throw std::runtime_error("'" + f.pts + "': eye corners coincide");
+      PhotoFace face = finder.find(image, truth);
+      detected += face.detected;
+      cv::Rect2f box = args->box == "detector" ? face.box : detector_like_box(truth);
+      auto t0 = std::chrono::steady_clock::now();
+      FitResult fit = fitter->fit(image, box);
+      ms.push_back(1000.0 * seconds_since(t0));
+      errors.push_back(nme(fit.landmarks, truth));
+      if (per_face) per_face << f.name << "," << face.detected << "," << errors.back() << "\n";
+      bar.update(static_cast<long>(errors.size()));
+    }
+    bar.finish();
+    const double n = static_cast<double>(errors.size());
+    double sum = 0, fails = 0, auc = 0;
+    for (double e : errors) {
+      sum += e;
+      fails += e > 0.08;
+      auc += std::max(0.0, 1.0 - e / 0.08);  // area under the CED curve up to 0.08, normalized
+    }
+    nlohmann::json report = {{"n", errors.size()},
+                             {"detection_rate", detected / n},
+                             {"nme_mean", sum / n},
+                             {"nme_median", median_of(errors)},
+                             {"failure_rate", fails / n},
+                             {"auc_08", auc / n},
+                             {"ms_per_face_median", median_of(ms)}};
+    write_report(report, args->report);
+    std::printf("eval-landmarks %s (--box %s): n %zu, detected %.3f, NME mean %.4f median %.4f, failures %.3f, "
+                "AUC@0.08 %.3f, %.2f ms/face\n",
+                args->tracker.c_str(), args->box.c_str(), errors.size(), detected / n, sum / n, median_of(errors),
+                fails / n, auc / n, median_of(ms));
+  });
+}
+
+}  // namespace toonface::cli

@@ -1,0 +1,350 @@
+// toonface eval-weights --rig ict|builtin --n N --report R.json [--seed S]
+//
+// Synthetic check of the weights/pose solver (issue 4): N random identities; for each, calibration
+// on 10 neutral frames at random poses, then 20 frames with 0-4 random active expressions at random
+// poses (yaw +-30, pitch +-20, roll +-15 degrees), landmarks projected with a webcam camera for a
+// 200 px wide face and perturbed by N(0, 1 px) noise, solved frame by frame.
+#include "commands.h"
+#include "common.h"
+
+#include <avatar/builtin.h>
+#include <avatar/rig.h>
+#include <tracking/expression_tracker.h>
+#include <tracking/face_detector.h>
+#include <tracking/landmark_tracker.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <random>
+
+namespace toonface::cli {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+const std::vector<std::string> kMainExpressions = {
+    "jawOpen",       "mouthSmile_L",  "mouthSmile_R", "browInnerUp_L", "browInnerUp_R",
+    "browOuterUp_L", "browOuterUp_R", "browDown_L",   "browDown_R",    "eyeBlink_L",
+    "eyeBlink_R",    "mouthFunnel",   "mouthPucker"};
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+BlendshapeRig load_rig(const std::string& which, const std::string& data_flag) {
+  if (which == "builtin") return builtin_human_rig(0);
+  const auto data = find_data_dir(data_flag);
+  if (!data)
+    throw std::runtime_error(
+        "--rig ict needs ../shared/data/meshes/ict-facekit (or --data / $TOONFACE_DATA); "
+        "use --rig builtin without data");
+  return load_ict_pack(*data + "/meshes/ict-facekit");
+}
+
+}  // namespace
+
+void add_eval_weights_command(CLI::App& app) {
+  struct Args {
+    std::string rig = "ict", report, data, blink = "solver";
+    int n = 20;
+    unsigned seed = 1;
+    int calibration = 10, frames = 20;
+    double noise = 1.0, face_px = 200.0;
+    bool oracle_identity = false;
+    WeightsSolverOptions solver;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("eval-weights",
+                                     "Measure the blendshape weights and head pose solver on "
+                                     "synthetic landmarks of random faces");
+  cmd->add_option("--rig", args->rig, "ict (ICT-FaceKit from the data folder) or builtin")
+      ->check(CLI::IsMember({"ict", "builtin"}));
+  cmd->add_option("--n", args->n, "number of random identities")->check(CLI::PositiveNumber);
+  cmd->add_option("--report", args->report, "JSON report to write")->required();
+  cmd->add_option("--seed", args->seed, "random seed");
+  cmd->add_option("--data", args->data, "data folder (default $TOONFACE_DATA or ../shared/data)");
+  cmd->add_option("--blink", args->blink, "eyeBlink from the solver (default) or from the eye aspect ratio")
+      ->check(CLI::IsMember({"solver", "ear"}));
+  cmd->add_option("--noise", args->noise, "landmark noise sigma in pixels")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--calibration-frames", args->calibration,
+                  "neutral frames per identity (0: no calibration)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--iterations", args->solver.iterations, "joint Gauss-Newton steps per frame");
+  cmd->add_option("--l1", args->solver.l1, "L1 prior on the weights (px^2)");
+  cmd->add_option("--l2", args->solver.l2, "L2 prior on the weights (px^2)");
+  cmd->add_option("--jaw-weight", args->solver.jaw_weight, "residual weight of the jaw contour points");
+  cmd->add_flag("--oracle-identity", args->oracle_identity,
+                "give the solver the true identity (isolates the expression solve from identity fitting)");
+  cmd->callback([args] {
+    const BlendshapeRig rig = load_rig(args->rig, args->data);
+    const Camera camera = Camera::webcam(640, 480);
+    ExpressionTrackerOptions options;
+    options.solver = args->solver;
+    options.solver.camera = camera;
+    options.calibration_frames = args->calibration;
+    options.ear_blink = args->blink == "ear";
+    // Ground truth: a solver on the same rig only used to project (it holds the true identity).
+    WeightsSolver truth(rig, options.solver);
+    const int k_count = truth.expression_count();
+    std::vector<int> main_index;
+    for (const auto& name : kMainExpressions)
+      if (int k = truth.find(name); k >= 0) main_index.push_back(k);
+
+    std::mt19937 rng(args->seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::uniform_real_distribution<double> sym(-1.0, 1.0), unit(0.0, 1.0);
+    std::uniform_int_distribution<int> active_count(0, 4), pick(0, k_count - 1);
+    auto random_pose = [&](double face_width) {
+      HeadPose pose;
+      pose.rotation = head_rotation(30 * sym(rng) * kDeg, 20 * sym(rng) * kDeg, 15 * sym(rng) * kDeg);
+      const double z = camera.focal * face_width / args->face_px;
+      pose.translation = {0.1 * face_width * sym(rng), 0.1 * face_width * sym(rng), z};
+      return pose;
+    };
+    auto observe = [&](const HeadPose& pose, const Eigen::VectorXd& w) {
+      PixelLandmarks u = truth.project(pose, w);
+      for (int j = 0; j < 68; ++j) u.row(j) += args->noise * Eigen::RowVector2d(normal(rng), normal(rng));
+      return u;
+    };
+
+    double abs_sum = 0.0, abs_sum_main = 0.0, zero_sum_main = 0.0, active_sum_main = 0.0;
+    long count = 0, count_main = 0, count_active_main = 0;
+    std::vector<double> pose_errors, wall_ms, cpu_ms, calib_ms;
+    std::vector<double> per_main_sum(main_index.size(), 0.0);
+    ProgressBar bar("eval-weights " + args->rig, args->n);
+    for (int person = 0; person < args->n; ++person) {
+      Eigen::VectorXd alpha(truth.identity_count());
+      for (int k = 0; k < alpha.size(); ++k) alpha[k] = normal(rng);
+      truth.set_identity(alpha);
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(k_count);
+      const RigLandmarks x0 = truth.landmarks_3d(zero);
+      const double face_width = (x0.row(16) - x0.row(0)).norm();
+      ExpressionTrackerOptions person_options = options;
+      if (args->oracle_identity) person_options.fit_identity = false;
+      ExpressionTracker tracker(rig, person_options);
+      if (args->oracle_identity) tracker.set_identity(alpha);
+      double time_s = 0.0;
+      const auto calib_start = std::chrono::steady_clock::now();
+      for (int f = 0; f < args->calibration; ++f, time_s += 1.0 / 30)
+        tracker.update(observe(random_pose(face_width), zero), time_s);
+      calib_ms.push_back(1e3 * seconds_since(calib_start));
+      for (int f = 0; f < args->frames; ++f, time_s += 1.0 / 30) {
+        Eigen::VectorXd w = Eigen::VectorXd::Zero(k_count);
+        const int active = active_count(rng);
+        for (int a = 0; a < active; ++a) w[pick(rng)] = unit(rng);
+        const HeadPose pose = random_pose(face_width);
+        const PixelLandmarks u = observe(pose, w);
+        const auto wall0 = std::chrono::steady_clock::now();
+        const double cpu0 = thread_cpu_seconds();
+        const ExpressionFrame out = tracker.update(u, time_s);
+        cpu_ms.push_back(1e3 * (thread_cpu_seconds() - cpu0));
+        wall_ms.push_back(1e3 * seconds_since(wall0));
+        const Eigen::VectorXd err = (out.weights - w).cwiseAbs();
+        abs_sum += err.sum();
+        count += k_count;
+        for (std::size_t m = 0; m < main_index.size(); ++m) {
+          abs_sum_main += err[main_index[m]];
+          per_main_sum[m] += err[main_index[m]];
+          zero_sum_main += w[main_index[m]];
+          if (w[main_index[m]] > 0) {
+            active_sum_main += err[main_index[m]];
+            ++count_active_main;
+          }
+        }
+        count_main += static_cast<long>(main_index.size());
+        pose_errors.push_back(rotation_difference_deg(out.pose.rotation, pose.rotation));
+      }
+      bar.update(person + 1);
+    }
+    bar.finish();
+
+    nlohmann::json per_main;
+    for (std::size_t m = 0; m < main_index.size(); ++m)
+      per_main[truth.expression_names()[static_cast<std::size_t>(main_index[m])]] =
+          per_main_sum[m] / (static_cast<double>(args->n) * args->frames);
+    const double pose_mean =
+        std::accumulate(pose_errors.begin(), pose_errors.end(), 0.0) / pose_errors.size();
+    nlohmann::json report = {
+        {"rig", args->rig},
+        {"n", args->n},
+        {"seed", args->seed},
+        {"frames_solved", static_cast<long>(pose_errors.size())},
+        {"expressions", k_count},
+        {"blink", args->blink},
+        {"calibration_frames", args->calibration},
+        {"oracle_identity", args->oracle_identity},
+        {"noise_px", args->noise},
+        {"face_px", args->face_px},
+        {"focal_px", camera.focal},
+        {"weights_mae", abs_sum / std::max(count, 1L)},
+        {"weights_mae_main", abs_sum_main / std::max(count_main, 1L)},
+        {"weights_mae_main_per_expression", per_main},
+        // What answering 0 for everything would score, and the error where the truth is active.
+        {"weights_mae_main_zero_baseline", zero_sum_main / std::max(count_main, 1L)},
+        {"weights_mae_main_active", active_sum_main / std::max(count_active_main, 1L)},
+        {"pose_error_deg", pose_mean},
+        {"pose_error_deg_median", percentile(pose_errors, 0.5)},
+        {"pose_error_deg_p95", percentile(pose_errors, 0.95)},
+        {"ms_per_solve_median", percentile(wall_ms, 0.5)},
+        {"ms_per_solve_p95", percentile(wall_ms, 0.95)},
+        {"ms_per_solve_cpu_median", percentile(cpu_ms, 0.5)},
+        {"ms_calibration_median", percentile(calib_ms, 0.5)},
+    };
+    write_report(report, args->report);
+    std::printf(
+        "weights_mae %.4f  weights_mae_main %.4f (active %.4f, zero baseline %.4f)  pose_error_deg %.3f  "
+        "ms_per_solve_median %.3f (cpu %.3f)\n",
+        report["weights_mae"].get<double>(), report["weights_mae_main"].get<double>(),
+        report["weights_mae_main_active"].get<double>(),
+        report["weights_mae_main_zero_baseline"].get<double>(), pose_mean,
+        report["ms_per_solve_median"].get<double>(), report["ms_per_solve_cpu_median"].get<double>());
+  });
+
+  // toonface eval-weights-yale --tracker asm|dlib --report R.json: the Yale Face Database check of
+  // issue 4: per subject, calibrate on `normal`, then happy must smile more, surprised must open the
+  // jaw or raise the inner brows more, and wink must show a left/right blink asymmetry.
+  struct YaleArgs {
+    std::string tracker = "asm", rig = "ict", report, data, model;
+    double wink_asymmetry = 0.3;
+    BlinkOptions blink;
+  };
+  auto yale = std::make_shared<YaleArgs>();
+  CLI::App* ycmd = app.add_subcommand("eval-weights-yale",
+                                      "Check expression weights on the Yale faces "
+                                      "(happy/surprised/wink against normal)");
+  ycmd->add_option("--tracker", yale->tracker, "landmark tracker: asm or dlib")
+      ->check(CLI::IsMember({"asm", "dlib"}));
+  ycmd->add_option("--rig", yale->rig, "ict or builtin")->check(CLI::IsMember({"ict", "builtin"}));
+  ycmd->add_option("--model", yale->model, "tracker model file (default: the tracker's own)");
+  ycmd->add_option("--report", yale->report, "JSON report to write")->required();
+  ycmd->add_option("--data", yale->data, "data folder (default $TOONFACE_DATA or ../shared/data)");
+  ycmd->add_option("--blink-symmetric-band", yale->blink.symmetric_band,
+                   "left/right blink differences below this are averaged (0: eyes independent)");
+  ycmd->add_option("--blink-blend-band", yale->blink.blend_band,
+                   "width of the blend above the symmetric band");
+  ycmd->add_option("--wink-asymmetry", yale->wink_asymmetry,
+                   "|eyeBlink_L - eyeBlink_R| that counts as a wink");
+  ycmd->callback([yale] {
+    const auto data = find_data_dir(yale->data);
+    if (!data) throw std::runtime_error("eval-weights-yale needs ../shared/data/faces/yale (or --data)");
+    const std::string folder = *data + "/faces/yale";
+    if (!std::filesystem::is_directory(folder)) throw std::runtime_error("no Yale folder '" + folder + "'");
+    const BlendshapeRig rig = load_rig(yale->rig, yale->data);
+    std::unique_ptr<LandmarkFitter> fitter = make_landmark_fitter(yale->tracker, yale->model);
+    std::unique_ptr<FaceDetector> detector = make_face_detector("dlib");
+    auto landmarks_of = [&](const std::string& path) -> std::optional<PixelLandmarks> {
+      const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+      if (image.empty()) return std::nullopt;
+      const auto boxes = detector->detect(image);
+      if (boxes.empty()) return std::nullopt;
+      const FitResult fit = fitter->fit(image, boxes.front());
+      if (fit.quality < fitter->lost_quality()) return std::nullopt;
+      return PixelLandmarks(fit.landmarks.cast<double>());
+    };
+    ExpressionTrackerOptions options;
+    options.solver.camera = Camera::webcam(320, 243);
+    options.calibration_frames = 0;
+    options.ear_blink = true;
+    options.blink = yale->blink;
+    nlohmann::json subjects = nlohmann::json::array();
+    int wink_left = 0, wink_relative = 0;
+    int happy_ok = 0, happy_n = 0, surprised_ok = 0, surprised_n = 0, wink_ok = 0, wink_n = 0;
+    for (int id = 1; id <= 15; ++id) {
+      char name[32];
+      std::snprintf(name, sizeof name, "subject%02d", id);
+      const auto normal = landmarks_of(folder + "/" + name + ".normal.png");
+      nlohmann::json entry = {{"subject", name}};
+      if (!normal) {
+        entry["error"] = "no face found in normal";
+        subjects.push_back(entry);
+        continue;
+      }
+      ExpressionTracker tracker(rig, options);
+      tracker.calibrate({*normal});
+      auto weights_of = [&](const PixelLandmarks& u) {
+        const ExpressionFrame f = tracker.update(u, 0.0);
+        auto w = [&](const char* n) {
+          const int k = tracker.solver().find(n);
+          return k >= 0 ? f.weights[k] : 0.0;
+        };
+        return nlohmann::json{{"mouthSmile", 0.5 * (w("mouthSmile_L") + w("mouthSmile_R"))},
+                              {"jawOpen", w("jawOpen")},
+                              {"browInnerUp", 0.5 * (w("browInnerUp_L") + w("browInnerUp_R"))},
+                              {"eyeBlink_L", w("eyeBlink_L")},
+                              {"eyeBlink_R", w("eyeBlink_R")}};
+      };
+      const nlohmann::json base = weights_of(*normal);
+      entry["normal"] = base;
+      if (const auto u = landmarks_of(folder + "/" + name + ".happy.png")) {
+        const nlohmann::json h = weights_of(*u);
+        const bool ok = h["mouthSmile"].get<double>() > base["mouthSmile"].get<double>();
+        entry["happy"] = h;
+        entry["happy_ok"] = ok;
+        ++happy_n;
+        happy_ok += ok;
+      }
+      if (const auto u = landmarks_of(folder + "/" + name + ".surprised.png")) {
+        const nlohmann::json h = weights_of(*u);
+        const bool ok = h["jawOpen"].get<double>() > base["jawOpen"].get<double>() ||
+                        h["browInnerUp"].get<double>() > base["browInnerUp"].get<double>();
+        entry["surprised"] = h;
+        entry["surprised_ok"] = ok;
+        ++surprised_n;
+        surprised_ok += ok;
+      }
+      if (const auto u = landmarks_of(folder + "/" + name + ".wink.png")) {
+        const nlohmann::json h = weights_of(*u);
+        const bool ok =
+            std::abs(h["eyeBlink_L"].get<double>() - h["eyeBlink_R"].get<double>()) >= yale->wink_asymmetry;
+        entry["wink"] = h;
+        entry["wink_ok"] = ok;
+        wink_left += h["eyeBlink_L"].get<double>() > h["eyeBlink_R"].get<double>();
+        const double hi = std::max(h["eyeBlink_L"].get<double>(), h["eyeBlink_R"].get<double>());
+        const double lo = std::min(h["eyeBlink_L"].get<double>(), h["eyeBlink_R"].get<double>());
+        wink_relative += hi >= 0.1 && lo <= 0.75 * hi;
+        ++wink_n;
+        wink_ok += ok;
+      }
+      subjects.push_back(entry);
+    }
+    auto rate = [](int ok, int n) { return n > 0 ? static_cast<double>(ok) / n : 0.0; };
+    const nlohmann::json report = {
+        {"tracker", yale->tracker},
+        {"rig", yale->rig},
+        {"happy_smile_rate", rate(happy_ok, happy_n)},
+        {"surprised_rate", rate(surprised_ok, surprised_n)},
+        {"wink_rate", rate(wink_ok, wink_n)},
+        // Left eye more closed than right (all Yale subjects wink the same eye),
+        // and the closer eye at most 3/4 of the other's blink (>= 0.1).
+        {"wink_left_more_closed_rate", rate(wink_left, wink_n)},
+        {"wink_relative_rate", rate(wink_relative, wink_n)},
+        {"subjects_measured", {{"happy", happy_n}, {"surprised", surprised_n}, {"wink", wink_n}}},
+        {"wink_asymmetry", yale->wink_asymmetry},
+        {"blink_symmetric_band", yale->blink.symmetric_band},
+        {"subjects", subjects}};
+    write_report(report, yale->report);
+    std::printf("happy_smile_rate %.2f (%d)  surprised_rate %.2f (%d)  wink_rate %.2f (%d)\n",
+                rate(happy_ok, happy_n), happy_n, rate(surprised_ok, surprised_n), surprised_n,
+                rate(wink_ok, wink_n), wink_n);
+  });
+}
+
+}  // namespace toonface::cli

@@ -1,0 +1,153 @@
+#pragma once
+// The Active Shape Model (Cootes et al. 1995) used for tracking: a point distribution model (PDM) built
+// by generalized Procrustes analysis and PCA constrains the shape; per-landmark local appearance models
+// at several resolutions move it. The appearance models are HOG-like gradient-orientation descriptors
+// around each landmark (as in Milborrow's Stasm), and instead of searching each landmark separately
+// along its profile, a learned linear update (as in the supervised descent method) maps all 68
+// descriptors to a step of the PDM's pose and shape parameters; after every step the shape is projected
+// back onto the PDM with its parameters clamped to +-3 sqrt(lambda). Coarse-to-fine: early stages look
+// at a low-resolution face with large cells, later ones at a finer face with small cells.
+#include "tracking/landmark_tracker.h"
+#include "tracking/landmarks.h"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace toonface {
+
+/// A 2D similarity transform x -> [a -b; b a] x + t (scale sqrt(a^2+b^2), rotation atan2(b, a)).
+struct Similarity {
+  float a = 1.f, b = 0.f, tx = 0.f, ty = 0.f;
+  Landmarks apply(const Landmarks& shape) const;
+  Similarity inverse() const;
+  float scale() const;
+  /// \brief This after \p first: x -> this(first(x)).
+  Similarity after(const Similarity& first) const;
+};
+
+/// \brief The least-squares similarity mapping \p from onto \p to.
+Similarity align_similarity(const Landmarks& from, const Landmarks& to);
+
+/// \brief Generalized Procrustes analysis: aligns every shape to their common mean by a similarity,
+/// iterating until the mean stops changing. \p mean receives the mean (centroid 0, Frobenius norm 1).
+/// \pre shapes non-empty. Ensures aligned[i] = similarity_i(shapes[i]) with each similarity minimizing
+/// |aligned[i] - mean|, in the tangent-free form (each scaled to best match the unit mean).
+std::vector<Landmarks> generalized_procrustes(const std::vector<Landmarks>& shapes, Landmarks* mean,
+                                              int max_iterations = 20);
+
+/// A point distribution model: shape = mean + modes * b in the normalized (Procrustes) frame.
+/// Represents the plausible face shapes; modes are orthonormal, sorted by decreasing variance.
+struct PointDistributionModel {
+  Landmarks mean;                 ///< centroid 0, Frobenius norm 1
+  Eigen::MatrixXf modes;          ///< 136 x k, orthonormal columns (x0 y0 x1 y1 ... layout)
+  Eigen::VectorXf variances;      ///< k eigenvalues lambda_i
+
+  int num_modes() const { return static_cast<int>(variances.size()); }
+  /// \brief mean + modes * b (b of size num_modes()).
+  Landmarks shape(const Eigen::VectorXf& b) const;
+  /// \brief Clamps b_i to +-limit sqrt(lambda_i).
+  void clamp(Eigen::VectorXf& b, float limit = 3.f) const;
+};
+
+/// \brief A PDM from \p shapes: generalized Procrustes, then PCA keeping the fewest modes that explain
+/// \p variance_kept of the variance. \pre at least 2 shapes.
+PointDistributionModel build_pdm(const std::vector<Landmarks>& shapes, float variance_kept = 0.98f);
+
+/// A shape explained by a PDM: image shape ~ pose(mean + modes * params).
+struct PdmFit {
+  Similarity pose;
+  Eigen::VectorXf params;
+};
+
+/// \brief The closest PDM shape to \p shape (alternating pose alignment and parameter projection),
+/// parameters clamped to +-clamp_limit sqrt(lambda).
+PdmFit fit_pdm(const PointDistributionModel& pdm, const Landmarks& shape, float clamp_limit = 3.f,
+               int iterations = 3);
+
+/// \brief The image shape of \p fit.
+Landmarks pdm_shape(const PointDistributionModel& pdm, const PdmFit& fit);
+
+/// One resolution level (stage) of the ASM search: the face is resampled so that its interocular
+/// distance is frame_iod pixels, each landmark is described by grid x grid cells of cell x cell
+/// pixels with 8 gradient-orientation bins, and a linear map turns the descriptors into a step.
+struct AsmStage {
+  float frame_iod = 32.f;
+  float cell = 4.f;
+  int grid = 3;
+  Eigen::MatrixXf update;        ///< m x D: descriptors -> step in the PDM's tangent basis
+  Eigen::VectorXf feature_mean;  ///< D: centring of the descriptors
+  Eigen::VectorXf step_mean;     ///< m: mean step
+  int descriptor_size() const { return kNumLandmarks * grid * grid * 8; }
+};
+
+/// Options for training an ASM.
+struct AsmTrainOptions {
+  float variance_kept = 0.98f;
+  int starts_per_face = 8;       ///< perturbed starting shapes per (face, mirror) sample
+  bool mirror = true;            ///< augment by horizontal mirroring (iBUG permutation)
+  float ridge = 0.1f;            ///< ridge strength, relative to the mean descriptor energy
+  unsigned seed = 1;
+  int threads = 2;
+  std::vector<AsmStage> stages;  ///< empty = the default coarse-to-fine schedule
+  bool verbose = true;
+};
+
+/// One training face: an image (8-bit grey or BGR), its landmarks, and the detector's box for it
+/// (empty when the detector missed it: a box is then made from the landmarks).
+struct AsmTrainingFace {
+  cv::Mat image;
+  Landmarks landmarks;
+  cv::Rect2f detection;
+};
+
+/// The Active Shape Model landmark fitter. Loaded once, then answers fits from any thread.
+class ActiveShapeModel final : public LandmarkFitter {
+ public:
+  /// \brief Loads a model written by save(). \throw std::runtime_error naming the file if it is
+  /// missing, not an ASM model, of another version, truncated or corrupt.
+  static ActiveShapeModel load(const std::string& path);
+  /// \brief Trains a model. \pre faces non-empty. \throw std::invalid_argument for too few faces.
+  static ActiveShapeModel train(const std::vector<AsmTrainingFace>& faces, const AsmTrainOptions& options);
+  /// \brief Writes the model. \throw std::runtime_error if the file cannot be written.
+  void save(const std::string& path) const;
+
+  FitResult fit(const cv::Mat& image, const cv::Rect2f& box) const override;
+  FitResult fit_from(const cv::Mat& image, const Landmarks& start) const override;
+  float lost_quality() const override { return 0.5f; }
+  std::string name() const override { return "asm"; }
+
+  /// \brief The starting shape the model places in a detector box.
+  Landmarks start_shape(const cv::Rect2f& box) const;
+  /// \brief Runs the search from \p start through stages [first_stage, end).
+  FitResult search(const cv::Mat& image, const Landmarks& start, int first_stage = 0) const;
+
+  const PointDistributionModel& pdm() const { return pdm_; }
+  const std::vector<AsmStage>& stages() const { return stages_; }
+  /// The first stage fit_from() runs (tracking skips the coarsest stages: it starts close).
+  int tracking_first_stage() const { return tracking_first_stage_; }
+  void set_tracking_first_stage(int stage) { tracking_first_stage_ = stage; }
+
+ private:
+  /// The search on \p image (or its mirror image: training), optionally returning the last stage's
+  /// descriptors.
+  FitResult search_impl(const cv::Mat& image, bool mirrored, const Landmarks& start, int first_stage,
+                        std::vector<float>* last_features) const;
+
+  PointDistributionModel pdm_;
+  Eigen::MatrixXf basis_;  ///< 136 x m orthonormal tangent basis: similarity (4) + shape modes
+  /// Box prior: the mean shape's scale and centre relative to a detector box's side and centre.
+  float box_scale_ = 1.f, box_dx_ = 0.f, box_dy_ = 0.f;
+  std::vector<AsmStage> stages_;
+  /// Quality: a linear predictor on the last stage's descriptors of how good the fit is.
+  Eigen::VectorXf quality_weights_;
+  float quality_bias_ = 0.f;
+  int tracking_first_stage_ = 1;
+};
+
+/// \brief The default path of the committed model (tracking/models/asm68.tfasm in the source tree).
+std::string default_asm_model_path();
+
+}  // namespace toonface

@@ -1,0 +1,59 @@
+#pragma once
+/// \file blink.h
+/// \brief Eye closure from the eyelid landmarks: the eye aspect ratio (Soukupova & Cech 2016) mapped to
+/// eyeBlink_L / eyeBlink_R, calibrated per user, keeping the asymmetry of a wink.
+
+#include "tracking/head_pose.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace toonface {
+
+/// \brief Eye aspect ratio of the subject's right eye (points 36-41) or left eye (42-47): the mean of
+/// the two lid distances over the corner distance. 0 when the corners coincide.
+double eye_aspect_ratio(const PixelLandmarks& landmarks, bool left_eye);
+
+/// Options of BlinkEstimator.
+struct BlinkOptions {
+  double open_ear = 0.28;         ///< eye aspect ratio of an open eye (until calibrated)
+  double closed_fraction = 0.25;  ///< a closed eye's EAR as a fraction of the open EAR
+  /// Below this left/right difference the two eyes are averaged (tracker noise); above
+  /// symmetric_band + blend_band they are kept apart (a wink); smooth in between. Small because 68-point
+  /// trackers close a winking eye only partly (Yale winks: differences of 0.05-0.3).
+  double symmetric_band = 0.04;
+  double blend_band = 0.08;
+};
+
+/// \brief Blink weights of both eyes, in [0, 1].
+struct BlinkWeights {
+  double left = 0.0;   ///< eyeBlink_L (the subject's left eye, points 42-47)
+  double right = 0.0;  ///< eyeBlink_R (points 36-41)
+};
+
+/// \brief Maps eye aspect ratios to blink weights: 0 at the calibrated open EAR, 1 at the closed EAR,
+/// corrected for head yaw and pitch foreshortening.
+///
+/// Requires: landmarks in the iBUG layout. Ensures: weights in [0, 1]; a wink (one eye closed) keeps
+/// its asymmetry, small left/right differences are averaged away.
+class BlinkEstimator {
+ public:
+  explicit BlinkEstimator(BlinkOptions options = {}) : options_(options) {}
+  /// \brief Sets each eye's open EAR to its median over frames of a relaxed face with open eyes.
+  /// \throw std::invalid_argument for no frames.
+  void calibrate(const std::vector<PixelLandmarks>& open_eye_frames, const std::vector<HeadPose>& poses = {});
+  /// \brief Blink weights for \p landmarks seen under \p pose (identity = frontal).
+  BlinkWeights estimate(const PixelLandmarks& landmarks, const HeadPose& pose = {}) const;
+  /// The pose-corrected EAR of one eye.
+  double corrected_ear(const PixelLandmarks& landmarks, const HeadPose& pose, bool left_eye) const;
+  double open_ear(bool left_eye) const { return left_eye ? open_left_ : open_right_; }
+  const BlinkOptions& options() const { return options_; }
+
+ private:
+  BlinkOptions options_;
+  double open_left_ = options_.open_ear;
+  double open_right_ = options_.open_ear;
+};
+
+}  // namespace toonface

@@ -1,0 +1,349 @@
+// The ASM search (fit) and its model file.
+#include "asm_internal.h"
+
+#include <Eigen/QR>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#ifndef TOONFACE_TRACKING_MODEL_DIR
+#define TOONFACE_TRACKING_MODEL_DIR "tracking/models"
+#endif
+
+namespace toonface {
+namespace detail {
+
+StageFrame stage_frame(const PointDistributionModel& pdm, const AsmStage& stage) {
+  StageFrame f;
+  f.scale = stage.frame_iod / interocular_distance(pdm.mean);
+  float hx = f.scale * pdm.mean.col(0).cwiseAbs().maxCoeff();
+  float hy = f.scale * pdm.mean.col(1).cwiseAbs().maxCoeff();
+  // Room for the cells around each point and for shapes that differ from the mean.
+  float margin = 0.5f * stage.cell * stage.grid + 0.3f * stage.frame_iod + 2.f;
+  f.size = cv::Size(static_cast<int>(std::ceil(2 * (hx + margin))), static_cast<int>(std::ceil(2 * (hy + margin))));
+  f.cx = 0.5f * f.size.width;
+  f.cy = 0.5f * f.size.height;
+  return f;
+}
+
+Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage, const StageFrame& frame,
+                             const cv::Mat& image, bool mirrored, const Landmarks& shape,
+                             OrientationIntegral& work, float* out) {
+  Similarity pose = align_similarity(pdm.mean, shape);  // model -> image
+  Similarity to_frame{frame.scale, 0.f, frame.cx, frame.cy};
+  Similarity m = to_frame.after(pose.inverse());  // image -> frame
+  cv::Matx23f a(m.a, -m.b, m.tx, m.b, m.a, m.ty);
+  if (mirrored) {
+    // The sample's image is the flip x -> W-1-x of `image`: compose the warp with that flip.
+    float w1 = static_cast<float>(image.cols - 1);
+    a = cv::Matx23f(-a(0, 0), a(0, 1), a(0, 0) * w1 + a(0, 2), -a(1, 0), a(1, 1), a(1, 0) * w1 + a(1, 2));
+  }
+  work.build(image, a, frame.size);
+  work.describe(m.apply(shape), stage.cell, stage.grid, out);
+  return pose;
+}
+
+Landmarks apply_step(const PointDistributionModel& pdm, const Eigen::MatrixXf& basis, const Similarity& pose,
+                     const Landmarks& shape, const Eigen::VectorXf& step) {
+  Landmarks local = pose.inverse().apply(shape);
+  Eigen::Map<Eigen::VectorXf>(local.data(), 2 * kNumLandmarks) += basis * step;
+  return pdm_shape(pdm, fit_pdm(pdm, pose.apply(local)));
+}
+
+Eigen::MatrixXf tangent_basis(const PointDistributionModel& pdm) {
+  const int d = 2 * kNumLandmarks, k = pdm.num_modes();
+  Eigen::MatrixXf b(d, 4 + k);
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    float x = pdm.mean(i, 0), y = pdm.mean(i, 1);
+    b.block<2, 4>(2 * i, 0) << x, -y, 1, 0, y, x, 0, 1;
+  }
+  b.rightCols(k) = pdm.modes;
+  Eigen::HouseholderQR<Eigen::MatrixXf> qr(b);
+  Eigen::MatrixXf q = qr.householderQ() * Eigen::MatrixXf::Identity(d, 4 + k);
+  return q;
+}
+
+Landmarks box_start(const PointDistributionModel& pdm, const cv::Rect2f& box, float scale, float dx, float dy,
+                    float rotation) {
+  float side = 0.5f * (box.width + box.height);
+  float s = scale * side;
+  Similarity pose{s * std::cos(rotation), s * std::sin(rotation), box.x + 0.5f * box.width + dx * side,
+                  box.y + 0.5f * box.height + dy * side};
+  return pose.apply(pdm.mean);
+}
+
+}  // namespace detail
+
+namespace {
+
+void check_image(const cv::Mat& image) {
+  if (image.empty()) throw std::invalid_argument("empty image");
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throw std::invalid_argument("image must be 8-bit grey or BGR");
+}
+
+}  // namespace
+
+Landmarks ActiveShapeModel::start_shape(const cv::Rect2f& box) const {
+  return detail::box_start(pdm_, box, box_scale_, box_dx_, box_dy_);
+}
+
+FitResult ActiveShapeModel::search(const cv::Mat& image, const Landmarks& start, int first_stage) const {
+  check_image(image);
+  if (!start.allFinite()) throw std::invalid_argument("start shape is not finite");
+  return search_impl(image, false, start, first_stage, nullptr);
+}
+
+FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, const Landmarks& start,
+                                        int first_stage, std::vector<float>* last_features) const {
+  detail::OrientationIntegral work;
+  std::vector<float> phi;
+  Landmarks shape = pdm_shape(pdm_, fit_pdm(pdm_, start));
+  FitResult result;
+  const int n = static_cast<int>(stages_.size());
+  first_stage = std::clamp(first_stage, 0, n - 1);
+  for (int s = first_stage; s < n; ++s) {
+    const AsmStage& st = stages_[s];
+    phi.resize(st.descriptor_size());
+    Similarity pose = detail::stage_descriptors(pdm_, st, detail::stage_frame(pdm_, st), image, mirrored, shape,
+                                                work, phi.data());
+    Eigen::Map<const Eigen::VectorXf> f(phi.data(), st.descriptor_size());
+    Eigen::VectorXf centred = f - st.feature_mean;
+    if (s == n - 1) {
+      if (quality_weights_.size() == centred.size())
+        result.quality = std::clamp(quality_weights_.dot(centred) + quality_bias_, 0.f, 1.f);
+      if (last_features) *last_features = phi;
+    }
+    shape = detail::apply_step(pdm_, basis_, pose, shape, st.update * centred + st.step_mean);
+  }
+  result.landmarks = shape;
+  if (!shape.allFinite()) {
+    result.landmarks = start;
+    result.quality = 0.f;
+  }
+  return result;
+}
+
+FitResult ActiveShapeModel::fit(const cv::Mat& image, const cv::Rect2f& box) const {
+  check_image(image);
+  if (!(box.width > 1 && box.height > 1)) throw std::invalid_argument("empty face box");
+  // Fits the face and its mirror image (the model was trained on both) and averages the two: the
+  // errors of the two searches are partly independent, so the average is more accurate. Tracking
+  // (fit_from) runs one search only.
+  Landmarks start = start_shape(box);
+  FitResult direct = search_impl(image, false, start, 0, nullptr);
+  FitResult mirrored = search_impl(image, true, mirror_landmarks(start, image.cols), 0, nullptr);
+  Landmarks average = 0.5f * (direct.landmarks + mirror_landmarks(mirrored.landmarks, image.cols));
+  // The average is a better start than either: refine it with the fine stages, again both ways.
+  const int fine = std::max(0, static_cast<int>(stages_.size()) - 2);
+  direct = search_impl(image, false, average, fine, nullptr);
+  mirrored = search_impl(image, true, mirror_landmarks(average, image.cols), fine, nullptr);
+  FitResult result;
+  result.landmarks = 0.5f * (direct.landmarks + mirror_landmarks(mirrored.landmarks, image.cols));
+  result.quality = 0.5f * (direct.quality + mirrored.quality);
+  return result;
+}
+
+FitResult ActiveShapeModel::fit_from(const cv::Mat& image, const Landmarks& start) const {
+  return search(image, start, tracking_first_stage_);
+}
+
+std::string default_asm_model_path() { return std::string(TOONFACE_TRACKING_MODEL_DIR) + "/asm68.tfasm"; }
+
+// ---- Model file -------------------------------------------------------------------------------
+// Little-endian binary: "TFASM68\0", u32 version, then sections of u32 sizes and float arrays, and
+// a final FNV-1a checksum of everything before it. The large update matrices are stored as float16.
+
+namespace {
+
+constexpr char kMagic[8] = {'T', 'F', 'A', 'S', 'M', '6', '8', '\0'};
+constexpr uint32_t kVersion = 1;
+
+class Writer {
+ public:
+  void bytes(const void* p, size_t n) {
+    const auto* c = static_cast<const unsigned char*>(p);
+    buf_.insert(buf_.end(), c, c + n);
+  }
+  void u32(uint32_t v) { bytes(&v, 4); }
+  void f32(float v) { bytes(&v, 4); }
+  void floats(const float* p, size_t n) { bytes(p, n * 4); }
+  void halves(const float* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+      cv::float16_t h(p[i]);
+      uint16_t bits = h.bits();
+      bytes(&bits, 2);
+    }
+  }
+  const std::vector<unsigned char>& data() const { return buf_; }
+
+ private:
+  std::vector<unsigned char> buf_;
+};
+
+uint64_t fnv1a(const unsigned char* p, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+class Reader {
+ public:
+  Reader(const std::vector<unsigned char>& buf, size_t end, std::string path)
+      : buf_(buf), end_(end), path_(std::move(path)) {}
+  void bytes(void* p, size_t n) {
+    if (pos_ + n > end_) throw std::runtime_error("ASM model '" + path_ + "' is truncated or corrupt (ends early)");
+    std::memcpy(p, buf_.data() + pos_, n);
+    pos_ += n;
+  }
+  uint32_t u32() {
+    uint32_t v;
+    bytes(&v, 4);
+    return v;
+  }
+  uint32_t count(uint32_t max, const char* what) {
+    uint32_t v = u32();
+    if (v > max) throw std::runtime_error("ASM model '" + path_ + "' is corrupt (bad " + what + ")");
+    return v;
+  }
+  float f32() {
+    float v;
+    bytes(&v, 4);
+    if (!std::isfinite(v)) throw std::runtime_error("ASM model '" + path_ + "' is corrupt (non-finite value)");
+    return v;
+  }
+  void floats(float* p, size_t n) {
+    bytes(p, n * 4);
+    for (size_t i = 0; i < n; ++i)
+      if (!std::isfinite(p[i])) throw std::runtime_error("ASM model '" + path_ + "' is corrupt (non-finite value)");
+  }
+  void halves(float* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+      uint16_t bits;
+      bytes(&bits, 2);
+      p[i] = static_cast<float>(cv::float16_t::fromBits(bits));
+    }
+  }
+  size_t pos() const { return pos_; }
+
+ private:
+  const std::vector<unsigned char>& buf_;
+  size_t end_, pos_ = 0;
+  std::string path_;
+};
+
+}  // namespace
+
+void ActiveShapeModel::save(const std::string& path) const {
+  Writer w;
+  w.bytes(kMagic, 8);
+  w.u32(kVersion);
+  w.u32(kNumLandmarks);
+  const int k = pdm_.num_modes(), d = 2 * kNumLandmarks;
+  w.u32(static_cast<uint32_t>(k));
+  w.floats(pdm_.mean.data(), d);
+  w.floats(pdm_.modes.data(), static_cast<size_t>(d) * k);
+  w.floats(pdm_.variances.data(), k);
+  w.f32(box_scale_);
+  w.f32(box_dx_);
+  w.f32(box_dy_);
+  w.u32(static_cast<uint32_t>(tracking_first_stage_));
+  w.u32(static_cast<uint32_t>(stages_.size()));
+  for (const AsmStage& s : stages_) {
+    w.f32(s.frame_iod);
+    w.f32(s.cell);
+    w.u32(static_cast<uint32_t>(s.grid));
+    // float16 with one float scale per output row (the weights are far below float16's normal range).
+    for (int r = 0; r < s.update.rows(); ++r) {
+      Eigen::RowVectorXf row = s.update.row(r);
+      float scale = std::max(row.cwiseAbs().maxCoeff(), 1e-30f);
+      w.f32(scale);
+      Eigen::RowVectorXf unit = row / scale;
+      w.halves(unit.data(), unit.size());
+    }
+    w.floats(s.feature_mean.data(), s.feature_mean.size());
+    w.floats(s.step_mean.data(), s.step_mean.size());
+  }
+  w.floats(quality_weights_.data(), quality_weights_.size());
+  w.f32(quality_bias_);
+  uint64_t sum = fnv1a(w.data().data(), w.data().size());
+  w.bytes(&sum, 8);
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw std::runtime_error("cannot write ASM model '" + path + "'");
+  out.write(reinterpret_cast<const char*>(w.data().data()), static_cast<std::streamsize>(w.data().size()));
+  if (!out) throw std::runtime_error("failed writing ASM model '" + path + "'");
+}
+
+ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("ASM model '" + path + "' not found");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read ASM model '" + path + "'");
+  std::vector<unsigned char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (buf.size() < 8 || std::memcmp(buf.data(), kMagic, 8) != 0)
+    throw std::runtime_error("'" + path + "' is not a toonface ASM model (bad magic)");
+  if (buf.size() < 20) throw std::runtime_error("ASM model '" + path + "' is truncated");
+  uint32_t version;
+  std::memcpy(&version, buf.data() + 8, 4);
+  if (version != kVersion)
+    throw std::runtime_error("ASM model '" + path + "' has version " + std::to_string(version) + ", expected " +
+                             std::to_string(kVersion));
+  Reader r(buf, buf.size() - 8, path);
+  char magic[8];
+  r.bytes(magic, 8);
+  r.u32();
+  if (r.u32() != kNumLandmarks) throw std::runtime_error("ASM model '" + path + "' is not a 68-point model");
+  ActiveShapeModel m;
+  const int d = 2 * kNumLandmarks;
+  const int k = static_cast<int>(r.count(d, "mode count"));
+  if (k < 1) throw std::runtime_error("ASM model '" + path + "' is corrupt (no shape modes)");
+  r.floats(m.pdm_.mean.data(), d);
+  m.pdm_.modes.resize(d, k);
+  r.floats(m.pdm_.modes.data(), static_cast<size_t>(d) * k);
+  m.pdm_.variances.resize(k);
+  r.floats(m.pdm_.variances.data(), k);
+  m.box_scale_ = r.f32();
+  m.box_dx_ = r.f32();
+  m.box_dy_ = r.f32();
+  m.tracking_first_stage_ = static_cast<int>(r.count(16, "first stage"));
+  const int n = static_cast<int>(r.count(16, "stage count"));
+  if (n < 1) throw std::runtime_error("ASM model '" + path + "' is corrupt (no stages)");
+  for (int s = 0; s < n; ++s) {
+    AsmStage st;
+    st.frame_iod = r.f32();
+    st.cell = r.f32();
+    st.grid = static_cast<int>(r.count(8, "grid"));
+    if (st.grid < 1 || !(st.frame_iod > 1 && st.frame_iod < 1000) || !(st.cell > 0 && st.cell < 100))
+      throw std::runtime_error("ASM model '" + path + "' is corrupt (bad stage geometry)");
+    const int nd = st.descriptor_size(), m_out = 4 + k;
+    st.update.resize(m_out, nd);
+    Eigen::RowVectorXf row(nd);
+    for (int i = 0; i < m_out; ++i) {
+      float scale = r.f32();
+      r.halves(row.data(), nd);
+      st.update.row(i) = scale * row;
+    }
+    st.feature_mean.resize(nd);
+    r.floats(st.feature_mean.data(), nd);
+    st.step_mean.resize(m_out);
+    r.floats(st.step_mean.data(), m_out);
+    m.stages_.push_back(std::move(st));
+  }
+  m.quality_weights_.resize(m.stages_.back().descriptor_size());
+  r.floats(m.quality_weights_.data(), m.quality_weights_.size());
+  m.quality_bias_ = r.f32();
+  if (r.pos() != buf.size() - 8) throw std::runtime_error("ASM model '" + path + "' is corrupt (trailing bytes)");
+  uint64_t stored;
+  std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
+  if (stored != fnv1a(buf.data(), buf.size() - 8))
+    throw std::runtime_error("ASM model '" + path + "' is corrupt (checksum mismatch)");
+  for (const AsmStage& st : m.stages_)
+    if (!st.update.allFinite()) throw std::runtime_error("ASM model '" + path + "' is corrupt (non-finite update)");
+  m.basis_ = detail::tangent_basis(m.pdm_);
+  return m;
+}
+
+}  // namespace toonface

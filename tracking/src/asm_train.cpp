@@ -1,0 +1,283 @@
+// Training the ASM: PDM from the (mirrored) training shapes, the box prior from detector boxes, then
+// stage by stage a ridge regression from descriptors at perturbed shapes to the step towards the truth
+// (supervised descent), and finally the quality predictor.
+#include "asm_internal.h"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <iterator>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+namespace toonface {
+namespace {
+
+using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct Sample {
+  int face;
+  bool mirrored;
+  Landmarks truth;
+  cv::Rect2f box;
+  float iod;
+};
+
+template <class F>
+void parallel_for(int n, int threads, F&& f) {
+  threads = std::max(1, std::min(threads, n));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      for (int i = t; i < n; i += threads) f(i);
+    });
+  for (auto& th : pool) th.join();
+}
+
+float median(std::vector<float> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+/// Ridge regression Y ~ W (X - mx) + my. Centres X in place. Returns W (outputs x D).
+Eigen::MatrixXf ridge_fit(RowMatrix& x, const Eigen::MatrixXf& y, float ridge, int threads, Eigen::VectorXf* mx,
+                          Eigen::VectorXf* my) {
+  const int n = static_cast<int>(x.rows()), d = static_cast<int>(x.cols());
+  *mx = x.colwise().mean().transpose();
+  *my = y.colwise().mean().transpose();
+  x.rowwise() -= mx->transpose();
+  Eigen::MatrixXf yc = y.rowwise() - my->transpose();
+  // Gram matrix in row blocks, one per thread.
+  threads = std::max(1, threads);
+  std::vector<Eigen::MatrixXf> grams(threads, Eigen::MatrixXf::Zero(d, d));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      int lo = n * t / threads, hi = n * (t + 1) / threads;
+      if (hi > lo) grams[t].selfadjointView<Eigen::Lower>().rankUpdate(x.middleRows(lo, hi - lo).transpose());
+    });
+  for (auto& th : pool) th.join();
+  Eigen::MatrixXf g = grams[0];
+  for (int t = 1; t < threads; ++t) g += grams[t];
+  grams.clear();
+  float lambda = ridge * g.diagonal().sum() / d;
+  g.diagonal().array() += lambda;
+  Eigen::MatrixXf rhs = x.transpose() * yc;
+  Eigen::LLT<Eigen::MatrixXf> llt(g.selfadjointView<Eigen::Lower>());
+  if (llt.info() != Eigen::Success) throw std::runtime_error("ASM training: ridge system is not positive definite");
+  return llt.solve(rhs).transpose();
+}
+
+std::vector<AsmStage> default_stages() {
+  // Coarse to fine: the first stages see a small face with large cells (capture range for detector
+  // boxes and fast head motion), the last ones a larger face with small cells (precision).
+  const float schedule[][2] = {{16, 8}, {16, 6}, {24, 6}, {32, 5}, {40, 5}, {40, 4}};  // {frame_iod, cell}
+  std::vector<AsmStage> s(std::size(schedule));
+  for (size_t i = 0; i < s.size(); ++i) {
+    s[i].frame_iod = schedule[i][0];
+    s[i].cell = schedule[i][1];
+  }
+  for (auto& st : s) st.grid = 3;
+  return s;
+}
+
+Eigen::VectorXf step_target(const Eigen::MatrixXf& basis, const Similarity& pose, const Landmarks& shape,
+                            const Landmarks& truth) {
+  Similarity inv = pose.inverse();
+  Landmarks diff = inv.apply(truth) - inv.apply(shape);
+  return basis.transpose() * Eigen::Map<const Eigen::VectorXf>(diff.data(), 2 * kNumLandmarks);
+}
+
+float quality_target(float e) { return std::clamp(1.f - (e - 0.04f) / 0.08f, 0.f, 1.f); }
+
+}  // namespace
+
+ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& faces, const AsmTrainOptions& opt) {
+  if (faces.size() < 10) throw std::invalid_argument("ASM training needs at least 10 faces");
+  auto log = [&](const char* fmt, auto... args) {
+    if (opt.verbose) {
+      std::fprintf(stderr, fmt, args...);
+      std::fflush(stderr);
+    }
+  };
+  // Samples: every face, and its mirror image with the iBUG point permutation.
+  std::vector<Sample> samples;
+  for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
+    const AsmTrainingFace& face = faces[f];
+    if (face.image.empty()) throw std::invalid_argument("ASM training: face " + std::to_string(f) + " has no image");
+    cv::Rect2f box = face.detection.area() > 0 ? face.detection : detector_like_box(face.landmarks);
+    samples.push_back({f, false, face.landmarks, box, interocular_distance(face.landmarks)});
+    if (opt.mirror) {
+      float w = static_cast<float>(face.image.cols);
+      cv::Rect2f mbox(w - box.x - box.width, box.y, box.width, box.height);
+      samples.push_back({f, true, mirror_landmarks(face.landmarks, face.image.cols), mbox, samples.back().iod});
+    }
+  }
+  ActiveShapeModel model;
+  std::vector<Landmarks> truths;
+  for (const auto& s : samples) truths.push_back(s.truth);
+  model.pdm_ = build_pdm(truths, opt.variance_kept);
+  model.basis_ = detail::tangent_basis(model.pdm_);
+  const PointDistributionModel& pdm = model.pdm_;
+  const int m_out = static_cast<int>(model.basis_.cols());
+  log("ASM: %zu samples (%zu faces), PDM keeps %d modes for %.0f%% of the variance\n", samples.size(), faces.size(),
+      pdm.num_modes(), 100.0 * opt.variance_kept);
+
+  // Box prior: where the truth sits relative to the detector's box.
+  std::vector<float> scales, dxs, dys;
+  for (const auto& s : samples) {
+    Similarity pose = align_similarity(pdm.mean, s.truth);
+    float side = 0.5f * (s.box.width + s.box.height);
+    scales.push_back(pose.scale() / side);
+    dxs.push_back((pose.tx - (s.box.x + 0.5f * s.box.width)) / side);
+    dys.push_back((pose.ty - (s.box.y + 0.5f * s.box.height)) / side);
+  }
+  model.box_scale_ = median(scales);
+  model.box_dx_ = median(dxs);
+  model.box_dy_ = median(dys);
+  log("ASM: box prior scale %.3f centre offset (%.3f, %.3f) of the side\n", model.box_scale_, model.box_dx_,
+      model.box_dy_);
+
+  // Starting shapes: half from the (jittered) detector box, as when a face is first found; half from
+  // the true shape moved by a random similarity and with a weakened expression, as when tracking
+  // starts from the previous frame during head motion.
+  std::mt19937 rng(opt.seed);
+  std::normal_distribution<float> normal(0.f, 1.f);
+  std::uniform_real_distribution<float> uniform(0.f, 1.f);
+  const int per = std::max(1, opt.starts_per_face);
+  std::vector<int> owner;
+  std::vector<Landmarks> shapes;
+  for (int i = 0; i < static_cast<int>(samples.size()); ++i) {
+    const Sample& s = samples[i];
+    for (int k = 0; k < per; ++k) {
+      Landmarks start;
+      if (k % 2 == 0) {
+        cv::Rect2f b = s.box;
+        float side = 0.5f * (b.width + b.height);
+        float sc = model.box_scale_ * std::exp(0.05f * normal(rng));
+        float dx = model.box_dx_ + 0.04f * normal(rng), dy = model.box_dy_ + 0.04f * normal(rng);
+        float rot = 0.08f * normal(rng);
+        (void)side;
+        start = detail::box_start(pdm, b, sc, dx, dy, rot);
+      } else {
+        PdmFit fit = fit_pdm(pdm, s.truth);
+        fit.params *= uniform(rng);
+        float rot = 0.12f * normal(rng), sc = std::exp(0.07f * normal(rng));
+        float tx = 0.15f * s.iod * normal(rng), ty = 0.15f * s.iod * normal(rng);
+        Landmarks local = pdm.shape(fit.params);
+        Similarity jitter{sc * std::cos(rot), sc * std::sin(rot), 0.f, 0.f};
+        Similarity pose = fit.pose.after(jitter);
+        start = pose.apply(local);
+        start.col(0).array() += tx;
+        start.col(1).array() += ty;
+      }
+      owner.push_back(i);
+      shapes.push_back(pdm_shape(pdm, fit_pdm(pdm, start)));
+    }
+  }
+  const int n = static_cast<int>(shapes.size());
+  auto mean_nme = [&] {
+    double sum = 0;
+    for (int j = 0; j < n; ++j) sum += nme(shapes[j], samples[owner[j]].truth);
+    return sum / n;
+  };
+  log("ASM: %d starting shapes, mean NME %.4f\n", n, mean_nme());
+
+  model.stages_ = opt.stages.empty() ? default_stages() : opt.stages;
+  RowMatrix phi;
+  for (size_t s = 0; s < model.stages_.size(); ++s) {
+    AsmStage& st = model.stages_[s];
+    const int d = st.descriptor_size();
+    detail::StageFrame frame = detail::stage_frame(pdm, st);
+    phi.resize(n, d);
+    Eigen::MatrixXf target(n, m_out);
+    std::vector<Similarity> poses(n);
+    parallel_for(n, opt.threads, [&](int j) {
+      thread_local detail::OrientationIntegral work;
+      const Sample& smp = samples[owner[j]];
+      poses[j] = detail::stage_descriptors(pdm, st, frame, faces[smp.face].image, smp.mirrored, shapes[j], work,
+                                           phi.row(j).data());
+      target.row(j) = step_target(model.basis_, poses[j], shapes[j], smp.truth).transpose();
+    });
+    st.update = ridge_fit(phi, target, opt.ridge, opt.threads, &st.feature_mean, &st.step_mean);
+    parallel_for(n, opt.threads, [&](int j) {
+      Eigen::VectorXf step = st.update * phi.row(j).transpose() + st.step_mean;
+      shapes[j] = detail::apply_step(pdm, model.basis_, poses[j], shapes[j], step);
+    });
+    log("ASM: stage %zu (face %.0f px, cells %.0f px, %d dims): mean NME %.4f\n", s, st.frame_iod, st.cell, d,
+        mean_nme());
+  }
+
+  // Quality: learn to predict how good a fit is from the last stage's descriptors. Good examples are
+  // the fits above; bad ones are searches started far off (lost track, wrong detection).
+  const AsmStage& last = model.stages_.back();
+  const int d = last.descriptor_size();
+  const int good_every = std::max(1, per / 2);
+  std::vector<int> good;
+  for (int j = 0; j < n; j += good_every) good.push_back(j);
+  const int nb = static_cast<int>(samples.size());
+  std::vector<Landmarks> bad_starts(nb);
+  for (int i = 0; i < nb; ++i) {
+    const Sample& s = samples[i];
+    PdmFit fit = fit_pdm(pdm, s.truth);
+    float kind = uniform(rng);
+    Similarity jitter;
+    float tx = 0, ty = 0;
+    if (kind < 0.5f) {  // shifted by about a face half-width or more
+      float a = 6.2831853f * uniform(rng), r = (0.4f + 1.0f * uniform(rng)) * s.iod;
+      tx = r * std::cos(a);
+      ty = r * std::sin(a);
+    } else if (kind < 0.75f) {  // wrong scale
+      float sc = uniform(rng) < 0.5f ? 0.55f + 0.15f * uniform(rng) : 1.5f + 0.4f * uniform(rng);
+      jitter = {sc, 0.f, 0.f, 0.f};
+    } else {  // wrong rotation
+      float rot = (uniform(rng) < 0.5f ? -1.f : 1.f) * (0.5f + 0.5f * uniform(rng));
+      jitter = {std::cos(rot), std::sin(rot), 0.f, 0.f};
+    }
+    Landmarks start = fit.pose.after(jitter).apply(pdm.shape(fit.params));
+    start.col(0).array() += tx;
+    start.col(1).array() += ty;
+    bad_starts[i] = start;
+  }
+  RowMatrix qx(static_cast<int>(good.size()) + nb, d);
+  Eigen::MatrixXf qy(qx.rows(), 1);
+  for (size_t g = 0; g < good.size(); ++g) {
+    qx.row(g) = phi.row(good[g]) + last.feature_mean.transpose();  // phi was centred by the fit
+    qy(g, 0) = quality_target(nme(shapes[good[g]], samples[owner[good[g]]].truth));
+  }
+  model.quality_weights_.resize(0);
+  parallel_for(nb, opt.threads, [&](int i) {
+    const Sample& smp = samples[i];
+    std::vector<float> features;
+    FitResult r = model.search_impl(faces[smp.face].image, smp.mirrored, bad_starts[i], 0, &features);
+    int row = static_cast<int>(good.size()) + i;
+    qx.row(row) = Eigen::Map<const Eigen::RowVectorXf>(features.data(), d);
+    qy(row, 0) = quality_target(nme(r.landmarks, smp.truth));
+  });
+  Eigen::VectorXf qmean, ymean;
+  Eigen::MatrixXf w = ridge_fit(qx, qy, opt.ridge, opt.threads, &qmean, &ymean);
+  // Express the predictor on descriptors centred by the last stage's mean, as the search sees them.
+  model.quality_weights_ = w.row(0).transpose();
+  model.quality_bias_ = ymean[0] + model.quality_weights_.dot(last.feature_mean - qmean);
+  double lost = 0, caught = 0, kept = 0, goodn = 0;
+  for (int r = 0; r < qx.rows(); ++r) {
+    float q = std::clamp(model.quality_weights_.dot(qx.row(r).transpose()) + ymean[0], 0.f, 1.f);
+    bool truly_bad = qy(r, 0) < 0.5f;
+    if (truly_bad) {
+      lost += 1;
+      caught += q < model.lost_quality();
+    } else {
+      goodn += 1;
+      kept += q >= model.lost_quality();
+    }
+  }
+  log("ASM: quality predictor flags %.1f%% of failed fits, keeps %.1f%% of good ones (training data)\n",
+      100.0 * caught / std::max(lost, 1.0), 100.0 * kept / std::max(goodn, 1.0));
+  model.tracking_first_stage_ = 1;
+  return model;
+}
+
+}  // namespace toonface

@@ -1,0 +1,58 @@
+#include "tracking/blink.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace toonface {
+
+double eye_aspect_ratio(const PixelLandmarks& u, bool left_eye) {
+  const int o = left_eye ? 42 : 36;  // corners o, o+3; upper lid o+1, o+2; lower lid o+5, o+4
+  auto dist = [&u](int a, int b) { return (u.row(a) - u.row(b)).norm(); };
+  const double width = dist(o, o + 3);
+  if (width <= 0) return 0.0;
+  return 0.5 * (dist(o + 1, o + 5) + dist(o + 2, o + 4)) / width;
+}
+
+double BlinkEstimator::corrected_ear(const PixelLandmarks& u, const HeadPose& pose, bool left_eye) const {
+  // Yaw shortens the eye's width by about cos(yaw), pitch its height by about cos(pitch).
+  const Eigen::Vector3d ypr = yaw_pitch_roll(pose.rotation);
+  const double cy = std::max(std::cos(ypr[0]), 0.5), cp = std::max(std::cos(ypr[1]), 0.5);
+  return eye_aspect_ratio(u, left_eye) * cy / cp;
+}
+
+void BlinkEstimator::calibrate(const std::vector<PixelLandmarks>& frames,
+                               const std::vector<HeadPose>& poses) {
+  if (frames.empty()) throw std::invalid_argument("blink calibration: no frames");
+  std::vector<double> left, right;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const HeadPose pose = i < poses.size() ? poses[i] : HeadPose{};
+    left.push_back(corrected_ear(frames[i], pose, true));
+    right.push_back(corrected_ear(frames[i], pose, false));
+  }
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  open_left_ = std::max(median(left), 1e-3);
+  open_right_ = std::max(median(right), 1e-3);
+}
+
+BlinkWeights BlinkEstimator::estimate(const PixelLandmarks& u, const HeadPose& pose) const {
+  auto closure = [&](bool left_eye) {
+    const double open = open_ear(left_eye), closed = options_.closed_fraction * open;
+    return std::clamp((open - corrected_ear(u, pose, left_eye)) / std::max(open - closed, 1e-9), 0.0, 1.0);
+  };
+  BlinkWeights b{closure(true), closure(false)};
+  // Keep a wink, average small differences: mix = 0 (average) .. 1 (independent eyes).
+  const double diff = std::abs(b.left - b.right);
+  const double t =
+      std::clamp((diff - options_.symmetric_band) / std::max(options_.blend_band, 1e-9), 0.0, 1.0);
+  const double mix = t * t * (3 - 2 * t);
+  const double mean = 0.5 * (b.left + b.right);
+  b.left = mean + mix * (b.left - mean);
+  b.right = mean + mix * (b.right - mean);
+  return b;
+}
+
+}  // namespace toonface

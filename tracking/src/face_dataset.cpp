@@ -1,0 +1,42 @@
+#include "tracking/face_dataset.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+namespace fs = std::filesystem;
+
+namespace toonface {
+
+std::vector<FaceFile> list_face_files(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw std::runtime_error("face folder '" + dir + "' does not exist");
+  std::vector<FaceFile> faces;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".pts") continue;
+    for (const char* ext : {".jpg", ".png", ".ppm", ".jpeg"}) {
+      fs::path image = entry.path();
+      image.replace_extension(ext);
+      if (fs::exists(image)) {
+        faces.push_back({image.string(), entry.path().string(), entry.path().stem().string()});
+        break;
+      }
+    }
+  }
+  if (faces.empty()) throw std::runtime_error("face folder '" + dir + "' holds no NAME.jpg|png + NAME.pts pair");
+  std::sort(faces.begin(), faces.end(), [](const FaceFile& a, const FaceFile& b) { return a.name < b.name; });
+  return faces;
+}
+
+std::vector<FaceFile> select_faces(const std::vector<std::string>& dirs, FaceSplit split, int holdout_every) {
+  std::vector<FaceFile> out;
+  for (const std::string& dir : dirs) {
+    std::vector<FaceFile> faces = list_face_files(dir);
+    for (size_t i = 0; i < faces.size(); ++i) {
+      bool held = holdout_every > 0 && static_cast<int>(i % holdout_every) == holdout_every - 1;
+      if (split == FaceSplit::all || (split == FaceSplit::holdout) == held) out.push_back(faces[i]);
+    }
+  }
+  return out;
+}
+
+}  // namespace toonface
