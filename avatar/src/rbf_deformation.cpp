@@ -25,7 +25,7 @@ RbfDeformation::RbfDeformation(const Points& positions, const Triangles& triangl
   }
 
   if (options.distance == RbfDistance::geodesic) {
-    HeatGeodesicSolver solver(positions, triangles);
+    HeatGeodesicSolver solver(positions, triangles, options.heat_time_factor);
     distances_ = solver.compute_distances(features);
   } else {
     distances_.resize(n, m);
@@ -52,7 +52,11 @@ RbfDeformation::RbfDeformation(const Points& positions, const Triangles& triangl
       if (i != j) s = std::min(s, dff(i, j));
     scales_[j] = std::isfinite(s) && s > 0 ? s : 1.0;
   }
-  auto phi = [&](double r, Eigen::Index j) { return std::sqrt(r * r + scales_[j] * scales_[j]); };
+  const bool inverse = options.kernel == RbfKernel::inverse_multiquadric;
+  auto phi = [&](double r, Eigen::Index j) {
+    const double q = std::sqrt(r * r + scales_[j] * scales_[j]);
+    return inverse ? scales_[j] / q : q;
+  };
 
   reachable_.assign(n, 1);
   kernel_.resize(n, m);

@@ -55,11 +55,15 @@ TEST(RbfDeformation, InterpolatesFeaturesExactly) {
   std::normal_distribution<double> noise(0, 0.1);
   for (int k = 0; k < 20; ++k)
     target.row(k) = 1.3 * s.positions.row(f[k]) + Eigen::RowVector3d(noise(rng), noise(rng), noise(rng));
-  for (RbfDistance d : {RbfDistance::geodesic, RbfDistance::euclidean}) {
-    RbfDeformation rbf(s.positions, s.triangles, f, {d, true});
-    Points out = rbf.deform(target);
-    for (int k = 0; k < 20; ++k) EXPECT_LT((out.row(f[k]) - target.row(k)).norm(), 1e-9);
-  }
+  for (RbfDistance d : {RbfDistance::geodesic, RbfDistance::euclidean})
+    for (RbfKernel kernel : {RbfKernel::inverse_multiquadric, RbfKernel::multiquadric}) {
+      RbfOptions options;
+      options.distance = d;
+      options.kernel = kernel;
+      RbfDeformation rbf(s.positions, s.triangles, f, options);
+      Points out = rbf.deform(target);
+      for (int k = 0; k < 20; ++k) EXPECT_LT((out.row(f[k]) - target.row(k)).norm(), 1e-9);
+    }
 }
 
 TEST(RbfDeformation, AffineTermReproducesSimilarityTransforms) {

@@ -15,6 +15,7 @@ namespace {
 
 struct RemeshArgs {
   std::string source, target, output, source_landmarks, target_landmarks, method = "grbf", report, write_grbf;
+  std::string kernel = "inverse-multiquadric";
 };
 
 std::vector<int> landmarks_for(const LoadedMesh& m, const std::string& flag, const std::string& which) {
@@ -40,6 +41,7 @@ void run_remesh(const RemeshArgs& args) {
 
   RemeshOptions options;
   if (args.method == "euclidean-rbf") options.rbf.distance = RbfDistance::euclidean;
+  if (args.kernel == "multiquadric") options.rbf.kernel = RbfKernel::multiquadric;
   RemeshResult r = compatible_remesh(source.mesh, ls, target.mesh, lt, options);
   write_mesh(r.result, args.output);
   if (!args.write_grbf.empty()) write_mesh(r.grbf, args.write_grbf);
@@ -57,6 +59,7 @@ void run_remesh(const RemeshArgs& args) {
       {"source", source.path},
       {"target", target.path},
       {"method", args.method},
+      {"kernel", args.kernel},
       {"vertices", r.result.vertex_count()},
       {"shell_vertices", static_cast<int>(shell.size())},
       {"rms_target_to_result", d.rms_b_to_a / diag},
@@ -94,6 +97,9 @@ void add_remesh_command(CLI::App& app) {
   cmd->add_option("--target-landmarks", args->target_landmarks, "target landmark file");
   cmd->add_option("--method", args->method, "grbf (geodesic RBF, the paper) or euclidean-rbf")
       ->check(CLI::IsMember({"grbf", "euclidean-rbf"}));
+  cmd->add_option("--kernel", args->kernel,
+                  "inverse-multiquadric (default) or multiquadric (Hardy, the paper)")
+      ->check(CLI::IsMember({"inverse-multiquadric", "multiquadric"}));
   cmd->add_option("--report", args->report, "write a JSON quality report");
   cmd->add_option("--write-grbf", args->write_grbf, "also write the G-RBF-only result");
   cmd->callback([args] { run_remesh(*args); });

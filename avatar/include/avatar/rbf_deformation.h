@@ -18,12 +18,25 @@ enum class RbfDistance {
   euclidean,  ///< straight-line (the classic RBF, for comparison)
 };
 
+/// The radial function.
+enum class RbfKernel {
+  multiquadric,          ///< Hardy: sqrt(r^2 + s^2) (the paper)
+  inverse_multiquadric,  ///< 1 / sqrt(r^2 + s^2): decays, so far from the features only the affine part acts
+};
+
 /// \brief Options of the RBF deformation.
 struct RbfOptions {
   RbfDistance distance = RbfDistance::geodesic;
   /// Add an affine term (a 3x4 matrix solved with the weights) so that a rigid or scaled pose of the
   /// target is reproduced exactly and the RBF only models the non-linear rest.
   bool affine = true;
+  /// Inverse multiquadrics by default: over heat-method distances on a coarse head with eye and mouth
+  /// holes, Hardy's growing kernel makes the system ill-conditioned (condition ~5e5 on the jeeliz boy,
+  /// thousands of triangle-inequality violations among the feature distances) and folds the back of the
+  /// head; the decaying kernel leaves the far field to the affine term.
+  RbfKernel kernel = RbfKernel::inverse_multiquadric;
+  /// Heat time of the geodesic solver, in units of the squared mean edge length (see geodesic_heat.h).
+  double heat_time_factor = 1.0;
 };
 
 /// \brief Maps a source mesh so that its m feature vertices land exactly on given target positions.
