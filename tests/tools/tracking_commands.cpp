@@ -2,9 +2,9 @@
 // and a non-zero exit, never a crash.
 #include "test_data.h"
 
+#include <sys/wait.h>
 #include <cstdio>
 #include <fstream>
-#include <sys/wait.h>
 
 namespace {
 
@@ -44,7 +44,8 @@ std::string face_folder(const std::string& name, const std::string& image_bytes,
 
 TEST(TrackingCommands, UnreadableImage) {
   std::string dir = face_folder("unreadable", "this is not a jpeg", 68);
-  expect_error(run("eval-landmarks " + dir + " --tracker asm --report " + dir + "/r.json"), "cannot read image");
+  expect_error(run("eval-landmarks " + dir + " --tracker asm --report " + dir + "/r.json"),
+               "cannot read image");
 }
 
 TEST(TrackingCommands, PtsWithWrongPointCount) {
@@ -56,10 +57,12 @@ TEST(TrackingCommands, MissingAndCorruptModel) {
   std::string dir = toonface::test::scratch_dir("badmodel");
   std::ofstream(dir + "/corrupt.tfasm") << "TFASM68 garbage";
   std::string folder = face_folder("badmodel_faces", "x", 68);
-  expect_error(run("eval-landmarks " + folder + " --model " + dir + "/missing.tfasm --report " + dir + "/r.json"),
-               "not found");
-  expect_error(run("eval-landmarks " + folder + " --model " + dir + "/corrupt.tfasm --report " + dir + "/r.json"),
-               "ASM model");
+  expect_error(
+      run("eval-landmarks " + folder + " --model " + dir + "/missing.tfasm --report " + dir + "/r.json"),
+      "not found");
+  expect_error(
+      run("eval-landmarks " + folder + " --model " + dir + "/corrupt.tfasm --report " + dir + "/r.json"),
+      "ASM model");
 }
 
 TEST(TrackingCommands, VideoThatCannotBeOpened) {

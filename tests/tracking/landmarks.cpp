@@ -1,7 +1,7 @@
 // Landmark files, NME, mirroring and boxes.
+#include "tracking/landmarks.h"
 #include "test_data.h"
 #include "tracking/face_dataset.h"
-#include "tracking/landmarks.h"
 
 #include <fstream>
 

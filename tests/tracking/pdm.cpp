@@ -17,14 +17,17 @@ struct Synthetic {
   std::mt19937 rng{7};
   Synthetic() {
     std::normal_distribution<float> n(0.f, 1.f);
-    for (int k = 0; k < kNumLandmarks; ++k) base.row(k) << 30.f * std::cos(0.37f * k) + k, 25.f * std::sin(0.53f * k);
+    for (int k = 0; k < kNumLandmarks; ++k)
+      base.row(k) << 30.f * std::cos(0.37f * k) + k, 25.f * std::sin(0.53f * k);
     for (int m = 0; m < 3; ++m) {
       Landmarks d;
       for (int k = 0; k < kNumLandmarks; ++k) d.row(k) << n(rng), n(rng);
       modes.push_back(d);
     }
   }
-  Landmarks local(float a, float b, float c) const { return base + a * modes[0] + b * modes[1] + c * modes[2]; }
+  Landmarks local(float a, float b, float c) const {
+    return base + a * modes[0] + b * modes[1] + c * modes[2];
+  }
   Similarity random_similarity() {
     std::uniform_real_distribution<float> u(-1.f, 1.f);
     float s = 1.5f + u(rng), r = 3.f * u(rng);
@@ -71,7 +74,8 @@ TEST(Pdm, ReconstructsTrainingShapes) {
   Synthetic syn;
   std::vector<Landmarks> shapes;
   std::normal_distribution<float> n(0.f, 1.f);
-  for (int i = 0; i < 60; ++i) shapes.push_back(syn.random_similarity().apply(syn.local(n(syn.rng), n(syn.rng), n(syn.rng))));
+  for (int i = 0; i < 60; ++i)
+    shapes.push_back(syn.random_similarity().apply(syn.local(n(syn.rng), n(syn.rng), n(syn.rng))));
   PointDistributionModel pdm = build_pdm(shapes, 0.999f);
   // 3 deformation modes (GPA's scale normalization can add at most a weak 4th).
   EXPECT_GE(pdm.num_modes(), 3);
@@ -97,5 +101,6 @@ TEST(Pdm, ClampsImplausibleShapes) {
   PointDistributionModel pdm = build_pdm(shapes, 0.98f);
   Landmarks wild = syn.local(20.f, 0.f, 0.f);  // far beyond 3 standard deviations
   PdmFit fit = fit_pdm(pdm, wild);
-  for (int i = 0; i < pdm.num_modes(); ++i) EXPECT_LE(std::abs(fit.params[i]), 3.f * std::sqrt(pdm.variances[i]) + 1e-5f);
+  for (int i = 0; i < pdm.num_modes(); ++i)
+    EXPECT_LE(std::abs(fit.params[i]), 3.f * std::sqrt(pdm.variances[i]) + 1e-5f);
 }

@@ -29,7 +29,8 @@ ClipStats track_clip(const std::string& path, int max_frames) {
     if (t.tracked) {
       EXPECT_TRUE(t.landmarks.allFinite());
       Eigen::Vector2f c = t.landmarks.colwise().mean().transpose();
-      EXPECT_TRUE(c.x() >= 0 && c.y() >= 0 && c.x() < frame.cols && c.y() < frame.rows) << "frame " << st.frames;
+      EXPECT_TRUE(c.x() >= 0 && c.y() >= 0 && c.x() < frame.cols && c.y() < frame.rows)
+          << "frame " << st.frames;
       if (prev.tracked)
         st.max_jump = std::max(st.max_jump, (t.landmarks - prev.landmarks).rowwise().norm().mean() /
                                                 interocular_distance(t.landmarks));

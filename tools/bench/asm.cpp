@@ -19,8 +19,10 @@ namespace {
 std::string data_path(const std::string& relative) {
   namespace fs = std::filesystem;
   std::string dir;
-  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env) dir = env;
-  else dir = std::string(TOONFACE_SOURCE_DIR) + "/../shared/data";
+  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env)
+    dir = env;
+  else
+    dir = std::string(TOONFACE_SOURCE_DIR) + "/../shared/data";
   std::string p = dir + "/" + relative;
   return fs::exists(p) ? p : std::string();
 }

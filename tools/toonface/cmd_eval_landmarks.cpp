@@ -30,17 +30,20 @@ void add_eval_landmarks_command(CLI::App& app) {
     int holdout_every = kHoldoutEvery;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("eval-landmarks", "Measure a landmark tracker on NAME.jpg|png + NAME.pts photos");
+  CLI::App* cmd =
+      app.add_subcommand("eval-landmarks", "Measure a landmark tracker on NAME.jpg|png + NAME.pts photos");
   cmd->add_option("dirs", args->dirs, "folders of annotated photos")->required();
   cmd->add_option("--tracker", args->tracker, "asm or dlib")->check(CLI::IsMember({"asm", "dlib"}));
   cmd->add_option("--box", args->box, "detector (default) or ground-truth")
       ->check(CLI::IsMember({"detector", "ground-truth"}));
   cmd->add_option("--report", args->report, "JSON report to write")->required();
-  cmd->add_option("--model", args->model, "model file (default: the committed ASM model / Debian's dlib model)");
+  cmd->add_option("--model", args->model,
+                  "model file (default: the committed ASM model / Debian's dlib model)");
   cmd->add_option("--detector", args->detector, "face detector: dlib (HOG) or haar")
       ->check(CLI::IsMember({"dlib", "haar"}));
-  cmd->add_flag("--holdout", args->holdout,
-                "only the held-out faces of train-asm's split (every --holdout-every-th face by sorted name)");
+  cmd->add_flag(
+      "--holdout", args->holdout,
+      "only the held-out faces of train-asm's split (every --holdout-every-th face by sorted name)");
   cmd->add_option("--holdout-every", args->holdout_every, "the split's period (as given to train-asm)");
   cmd->add_option("--per-face", args->per_face, "also write NAME,detected,nme lines to this CSV");
   cmd->callback([args] {
@@ -58,9 +61,10 @@ void add_eval_landmarks_command(CLI::App& app) {
     }
     ProgressBar bar("eval-landmarks " + args->tracker, static_cast<long>(files.size()));
     for (const FaceFile& f : files) {
-      cv::Mat image = read_image(f.image);
       Landmarks truth = read_pts(f.pts);
-      if (!(interocular_distance(truth) > 0)) throw std::runtime_error("'" + f.pts + "': eye corners coincide");
+      cv::Mat image = read_image(f.image);
+      if (!(interocular_distance(truth) > 0))
+        throw std::runtime_error("'" + f.pts + "': eye corners coincide");
       PhotoFace face = finder.find(image, truth);
       detected += face.detected;
       cv::Rect2f box = args->box == "detector" ? face.box : detector_like_box(truth);
@@ -87,10 +91,11 @@ void add_eval_landmarks_command(CLI::App& app) {
                              {"auc_08", auc / n},
                              {"ms_per_face_median", median_of(ms)}};
     write_report(report, args->report);
-    std::printf("eval-landmarks %s (--box %s): n %zu, detected %.3f, NME mean %.4f median %.4f, failures %.3f, "
-                "AUC@0.08 %.3f, %.2f ms/face\n",
-                args->tracker.c_str(), args->box.c_str(), errors.size(), detected / n, sum / n, median_of(errors),
-                fails / n, auc / n, median_of(ms));
+    std::printf(
+        "eval-landmarks %s (--box %s): n %zu, detected %.3f, NME mean %.4f median %.4f, failures %.3f, "
+        "AUC@0.08 %.3f, %.2f ms/face\n",
+        args->tracker.c_str(), args->box.c_str(), errors.size(), detected / n, sum / n, median_of(errors),
+        fails / n, auc / n, median_of(ms));
   });
 }
 

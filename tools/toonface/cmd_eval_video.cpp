@@ -45,7 +45,8 @@ void add_eval_video_command(CLI::App& app) {
   cmd->add_option("--tracker", args->tracker, "asm or dlib")->check(CLI::IsMember({"asm", "dlib"}));
   cmd->add_option("--report", args->report, "JSON report to write")->required();
   cmd->add_option("--landmarks", args->landmarks, "CSV of per-frame landmarks to write");
-  cmd->add_option("--model", args->model, "model file (default: the committed ASM model / Debian's dlib model)");
+  cmd->add_option("--model", args->model,
+                  "model file (default: the committed ASM model / Debian's dlib model)");
   cmd->add_option("--detector", args->detector, "face detector for start and recovery: dlib (HOG) or haar")
       ->check(CLI::IsMember({"dlib", "haar"}));
   cmd->add_option("--max-frames", args->max_frames, "stop after this many frames (0: all)");
@@ -55,7 +56,8 @@ void add_eval_video_command(CLI::App& app) {
     cv::VideoCapture video;
     if (std::filesystem::is_regular_file(args->video)) video.open(args->video);
     if (!video.isOpened()) throw std::runtime_error("cannot open video '" + args->video + "'");
-    LandmarkTracker tracker(make_landmark_fitter(args->tracker, args->model), make_face_detector(args->detector));
+    LandmarkTracker tracker(make_landmark_fitter(args->tracker, args->model),
+                            make_face_detector(args->detector));
     std::ofstream csv;
     if (!args->landmarks.empty()) {
       csv.open(args->landmarks);
@@ -102,10 +104,11 @@ void add_eval_video_command(CLI::App& app) {
                              {"ms_per_frame_p95", percentile(ms, 0.95)},
                              {"jitter", percentile(motion, 0.5)}};
     write_report(report, args->report);
-    std::printf("eval-video %s: %ld frames, %ld tracked (%.1f%%), %ld detector runs, %.3f ms/frame median, "
-                "%.3f p95, jitter %.4f\n",
-                args->tracker.c_str(), frames, tracked, 100.0 * tracked / frames, detections, percentile(ms, 0.5),
-                percentile(ms, 0.95), percentile(motion, 0.5));
+    std::printf(
+        "eval-video %s: %ld frames, %ld tracked (%.1f%%), %ld detector runs, %.3f ms/frame median, "
+        "%.3f p95, jitter %.4f\n",
+        args->tracker.c_str(), frames, tracked, 100.0 * tracked / frames, detections, percentile(ms, 0.5),
+        percentile(ms, 0.95), percentile(motion, 0.5));
   });
 }
 

@@ -25,9 +25,11 @@ void add_train_asm_command(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "train-asm", "Train the ASM landmark model on NAME.jpg|png + NAME.pts photos (every --holdout-every-th face "
-                   "of each folder, by sorted name, is held out)");
-  cmd->add_option("dirs", args->dirs, "folders of annotated photos (e.g. 300w/afw 300w/helen-train)")->required();
+      "train-asm",
+      "Train the ASM landmark model on NAME.jpg|png + NAME.pts photos (every --holdout-every-th face "
+      "of each folder, by sorted name, is held out)");
+  cmd->add_option("dirs", args->dirs, "folders of annotated photos (e.g. 300w/afw 300w/helen-train)")
+      ->required();
   cmd->add_option("-o,--output", args->output, "model file to write")->required();
   cmd->add_option("--holdout-every", args->holdout_every, "hold out every N-th face (0: train on all)");
   cmd->add_option("--starts", args->starts, "perturbed starting shapes per face and mirror");
@@ -37,8 +39,8 @@ void add_train_asm_command(CLI::App& app) {
   cmd->add_flag("--no-mirror", args->no_mirror, "no mirroring augmentation");
   cmd->callback([args] {
     auto start = std::chrono::steady_clock::now();
-    std::vector<FaceFile> files =
-        select_faces(args->dirs, args->holdout_every > 0 ? FaceSplit::train : FaceSplit::all, args->holdout_every);
+    std::vector<FaceFile> files = select_faces(
+        args->dirs, args->holdout_every > 0 ? FaceSplit::train : FaceSplit::all, args->holdout_every);
     std::fprintf(stderr, "train-asm: %zu training faces\n", files.size());
     PhotoFaceFinder finder;
     std::vector<AsmTrainingFace> faces;
@@ -68,7 +70,8 @@ void add_train_asm_command(CLI::App& app) {
     options.mirror = !args->no_mirror;
     ActiveShapeModel model = ActiveShapeModel::train(faces, options);
     model.save(args->output);
-    std::printf("train-asm: wrote %s (%zu faces, %.1f s)\n", args->output.c_str(), faces.size(), seconds_since(start));
+    std::printf("train-asm: wrote %s (%zu faces, %.1f s)\n", args->output.c_str(), faces.size(),
+                seconds_since(start));
   });
 }
 

@@ -14,5 +14,6 @@ void add_eval_video_command(CLI::App& app);
 void add_annotate_command(CLI::App& app);
 void add_devices_command(CLI::App& app);
 void add_eval_weights_command(CLI::App& app);
+void add_replay_command(CLI::App& app);
 
 }  // namespace toonface::cli

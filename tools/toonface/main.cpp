@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   toonface::cli::add_annotate_command(app);
   toonface::cli::add_devices_command(app);
   toonface::cli::add_eval_weights_command(app);
+  toonface::cli::add_replay_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -24,15 +24,16 @@ StageFrame stage_frame(const PointDistributionModel& pdm, const AsmStage& stage)
   float hy = f.scale * pdm.mean.col(1).cwiseAbs().maxCoeff();
   // Room for the cells around each point and for shapes that differ from the mean.
   float margin = 0.5f * stage.cell * stage.grid + 0.3f * stage.frame_iod + 2.f;
-  f.size = cv::Size(static_cast<int>(std::ceil(2 * (hx + margin))), static_cast<int>(std::ceil(2 * (hy + margin))));
+  f.size = cv::Size(static_cast<int>(std::ceil(2 * (hx + margin))),
+                    static_cast<int>(std::ceil(2 * (hy + margin))));
   f.cx = 0.5f * f.size.width;
   f.cy = 0.5f * f.size.height;
   return f;
 }
 
-Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage, const StageFrame& frame,
-                             const cv::Mat& image, bool mirrored, const Landmarks& shape,
-                             OrientationIntegral& work, float* out) {
+Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage,
+                             const StageFrame& frame, const cv::Mat& image, bool mirrored,
+                             const Landmarks& shape, OrientationIntegral& work, float* out) {
   Similarity pose = align_similarity(pdm.mean, shape);  // model -> image
   Similarity to_frame{frame.scale, 0.f, frame.cx, frame.cy};
   Similarity m = to_frame.after(pose.inverse());  // image -> frame
@@ -109,8 +110,8 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
   for (int s = first_stage; s < n; ++s) {
     const AsmStage& st = stages_[s];
     phi.resize(st.descriptor_size());
-    Similarity pose = detail::stage_descriptors(pdm_, st, detail::stage_frame(pdm_, st), image, mirrored, shape,
-                                                work, phi.data());
+    Similarity pose = detail::stage_descriptors(pdm_, st, detail::stage_frame(pdm_, st), image, mirrored,
+                                                shape, work, phi.data());
     Eigen::Map<const Eigen::VectorXf> f(phi.data(), st.descriptor_size());
     Eigen::VectorXf centred = f - st.feature_mean;
     if (s == n - 1) {
@@ -137,11 +138,6 @@ FitResult ActiveShapeModel::fit(const cv::Mat& image, const cv::Rect2f& box) con
   Landmarks start = start_shape(box);
   FitResult direct = search_impl(image, false, start, 0, nullptr);
   FitResult mirrored = search_impl(image, true, mirror_landmarks(start, image.cols), 0, nullptr);
-  Landmarks average = 0.5f * (direct.landmarks + mirror_landmarks(mirrored.landmarks, image.cols));
-  // The average is a better start than either: refine it with the fine stages, again both ways.
-  const int fine = std::max(0, static_cast<int>(stages_.size()) - 2);
-  direct = search_impl(image, false, average, fine, nullptr);
-  mirrored = search_impl(image, true, mirror_landmarks(average, image.cols), fine, nullptr);
   FitResult result;
   result.landmarks = 0.5f * (direct.landmarks + mirror_landmarks(mirrored.landmarks, image.cols));
   result.quality = 0.5f * (direct.quality + mirrored.quality);
@@ -196,7 +192,8 @@ class Reader {
   Reader(const std::vector<unsigned char>& buf, size_t end, std::string path)
       : buf_(buf), end_(end), path_(std::move(path)) {}
   void bytes(void* p, size_t n) {
-    if (pos_ + n > end_) throw std::runtime_error("ASM model '" + path_ + "' is truncated or corrupt (ends early)");
+    if (pos_ + n > end_)
+      throw std::runtime_error("ASM model '" + path_ + "' is truncated or corrupt (ends early)");
     std::memcpy(p, buf_.data() + pos_, n);
     pos_ += n;
   }
@@ -213,20 +210,25 @@ class Reader {
   float f32() {
     float v;
     bytes(&v, 4);
-    if (!std::isfinite(v)) throw std::runtime_error("ASM model '" + path_ + "' is corrupt (non-finite value)");
+    if (!std::isfinite(v))
+      throw std::runtime_error("ASM model '" + path_ + "' is corrupt (non-finite value)");
     return v;
   }
   void floats(float* p, size_t n) {
     bytes(p, n * 4);
     for (size_t i = 0; i < n; ++i)
-      if (!std::isfinite(p[i])) throw std::runtime_error("ASM model '" + path_ + "' is corrupt (non-finite value)");
+      if (!std::isfinite(p[i]))
+        throw std::runtime_error("ASM model '" + path_ + "' is corrupt (non-finite value)");
   }
   void halves(float* p, size_t n) {
+    if (pos_ + 2 * n > end_)
+      throw std::runtime_error("ASM model '" + path_ + "' is truncated or corrupt (ends early)");
+    const unsigned char* src = buf_.data() + pos_;
     for (size_t i = 0; i < n; ++i) {
-      uint16_t bits;
-      bytes(&bits, 2);
+      uint16_t bits = static_cast<uint16_t>(src[2 * i] | (src[2 * i + 1] << 8));
       p[i] = static_cast<float>(cv::float16_t::fromBits(bits));
     }
+    pos_ += 2 * n;
   }
   size_t pos() const { return pos_; }
 
@@ -282,15 +284,19 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error("ASM model '" + path + "' not found");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read ASM model '" + path + "'");
-  std::vector<unsigned char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.seekg(0, std::ios::end);
+  std::vector<unsigned char> buf(static_cast<size_t>(std::max<std::streamoff>(in.tellg(), 0)));
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(buf.size()));
+  if (!in) throw std::runtime_error("cannot read ASM model '" + path + "'");
   if (buf.size() < 8 || std::memcmp(buf.data(), kMagic, 8) != 0)
     throw std::runtime_error("'" + path + "' is not a toonface ASM model (bad magic)");
   if (buf.size() < 20) throw std::runtime_error("ASM model '" + path + "' is truncated");
   uint32_t version;
   std::memcpy(&version, buf.data() + 8, 4);
   if (version != kVersion)
-    throw std::runtime_error("ASM model '" + path + "' has version " + std::to_string(version) + ", expected " +
-                             std::to_string(kVersion));
+    throw std::runtime_error("ASM model '" + path + "' has version " + std::to_string(version) +
+                             ", expected " + std::to_string(kVersion));
   Reader r(buf, buf.size() - 8, path);
   char magic[8];
   r.bytes(magic, 8);
@@ -335,13 +341,15 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
   m.quality_weights_.resize(m.stages_.back().descriptor_size());
   r.floats(m.quality_weights_.data(), m.quality_weights_.size());
   m.quality_bias_ = r.f32();
-  if (r.pos() != buf.size() - 8) throw std::runtime_error("ASM model '" + path + "' is corrupt (trailing bytes)");
+  if (r.pos() != buf.size() - 8)
+    throw std::runtime_error("ASM model '" + path + "' is corrupt (trailing bytes)");
   uint64_t stored;
   std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
   if (stored != fnv1a(buf.data(), buf.size() - 8))
     throw std::runtime_error("ASM model '" + path + "' is corrupt (checksum mismatch)");
   for (const AsmStage& st : m.stages_)
-    if (!st.update.allFinite()) throw std::runtime_error("ASM model '" + path + "' is corrupt (non-finite update)");
+    if (!st.update.allFinite())
+      throw std::runtime_error("ASM model '" + path + "' is corrupt (non-finite update)");
   m.basis_ = detail::tangent_basis(m.pdm_);
   return m;
 }

@@ -27,8 +27,10 @@ void OrientationIntegral::build(const cv::Mat& image, const cv::Matx23f& image_t
   width_ = size.width;
   height_ = size.height;
   cv::warpAffine(image, crop_, image_to_frame, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  if (crop_.channels() == 3) cv::cvtColor(crop_, grey_, cv::COLOR_BGR2GRAY);
-  else grey_ = crop_;
+  if (crop_.channels() == 3)
+    cv::cvtColor(crop_, grey_, cv::COLOR_BGR2GRAY);
+  else
+    grey_ = crop_;
   const int w = width_, h = height_, stride = (w + 1) * 8;
   integral_.assign(static_cast<size_t>(h + 1) * stride, 0.f);
   constexpr float kBinsPerRadian = 8.f / 6.28318548f;
@@ -82,7 +84,8 @@ void OrientationIntegral::describe(const Landmarks& points, float cell, int grid
     // +0.5: pixel centres are at integer coordinates, integral corners at pixel edges.
     float x0 = points(i, 0) + 0.5f - half, y0 = points(i, 1) + 0.5f - half;
     for (int cy = 0; cy < corners; ++cy)
-      for (int cx = 0; cx < corners; ++cx) sample(x0 + cx * cell, y0 + cy * cell, corner + (cy * corners + cx) * 8);
+      for (int cx = 0; cx < corners; ++cx)
+        sample(x0 + cx * cell, y0 + cy * cell, corner + (cy * corners + cx) * 8);
     float* d = out + i * dims;
     double energy = 0;
     for (int cy = 0; cy < grid; ++cy)

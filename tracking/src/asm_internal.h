@@ -17,9 +17,9 @@ StageFrame stage_frame(const PointDistributionModel& pdm, const AsmStage& stage)
 
 /// \brief Describes the landmarks of \p shape (in \p image's pixels; with \p mirrored, in the pixels
 /// of the horizontally flipped image) for \p stage into \p out. Returns the model-to-image pose.
-Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage, const StageFrame& frame,
-                             const cv::Mat& image, bool mirrored, const Landmarks& shape,
-                             OrientationIntegral& work, float* out);
+Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage,
+                             const StageFrame& frame, const cv::Mat& image, bool mirrored,
+                             const Landmarks& shape, OrientationIntegral& work, float* out);
 
 /// \brief Moves \p shape by the tangent-basis step \p step (in the model frame of \p pose) and projects
 /// the result back onto the PDM (parameters clamped to +-3 sqrt(lambda)).

@@ -6,9 +6,9 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
-#include <iterator>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -43,8 +43,8 @@ float median(std::vector<float> v) {
 }
 
 /// Ridge regression Y ~ W (X - mx) + my. Centres X in place. Returns W (outputs x D).
-Eigen::MatrixXf ridge_fit(RowMatrix& x, const Eigen::MatrixXf& y, float ridge, int threads, Eigen::VectorXf* mx,
-                          Eigen::VectorXf* my) {
+Eigen::MatrixXf ridge_fit(RowMatrix& x, const Eigen::MatrixXf& y, float ridge, int threads,
+                          Eigen::VectorXf* mx, Eigen::VectorXf* my) {
   const int n = static_cast<int>(x.rows()), d = static_cast<int>(x.cols());
   *mx = x.colwise().mean().transpose();
   *my = y.colwise().mean().transpose();
@@ -67,7 +67,8 @@ Eigen::MatrixXf ridge_fit(RowMatrix& x, const Eigen::MatrixXf& y, float ridge, i
   g.diagonal().array() += lambda;
   Eigen::MatrixXf rhs = x.transpose() * yc;
   Eigen::LLT<Eigen::MatrixXf> llt(g.selfadjointView<Eigen::Lower>());
-  if (llt.info() != Eigen::Success) throw std::runtime_error("ASM training: ridge system is not positive definite");
+  if (llt.info() != Eigen::Success)
+    throw std::runtime_error("ASM training: ridge system is not positive definite");
   return llt.solve(rhs).transpose();
 }
 
@@ -95,7 +96,8 @@ float quality_target(float e) { return std::clamp(1.f - (e - 0.04f) / 0.08f, 0.f
 
 }  // namespace
 
-ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& faces, const AsmTrainOptions& opt) {
+ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& faces,
+                                         const AsmTrainOptions& opt) {
   if (faces.size() < 10) throw std::invalid_argument("ASM training needs at least 10 faces");
   auto log = [&](const char* fmt, auto... args) {
     if (opt.verbose) {
@@ -107,13 +109,15 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
   std::vector<Sample> samples;
   for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
     const AsmTrainingFace& face = faces[f];
-    if (face.image.empty()) throw std::invalid_argument("ASM training: face " + std::to_string(f) + " has no image");
+    if (face.image.empty())
+      throw std::invalid_argument("ASM training: face " + std::to_string(f) + " has no image");
     cv::Rect2f box = face.detection.area() > 0 ? face.detection : detector_like_box(face.landmarks);
     samples.push_back({f, false, face.landmarks, box, interocular_distance(face.landmarks)});
     if (opt.mirror) {
       float w = static_cast<float>(face.image.cols);
       cv::Rect2f mbox(w - box.x - box.width, box.y, box.width, box.height);
-      samples.push_back({f, true, mirror_landmarks(face.landmarks, face.image.cols), mbox, samples.back().iod});
+      samples.push_back(
+          {f, true, mirror_landmarks(face.landmarks, face.image.cols), mbox, samples.back().iod});
     }
   }
   ActiveShapeModel model;
@@ -123,8 +127,8 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
   model.basis_ = detail::tangent_basis(model.pdm_);
   const PointDistributionModel& pdm = model.pdm_;
   const int m_out = static_cast<int>(model.basis_.cols());
-  log("ASM: %zu samples (%zu faces), PDM keeps %d modes for %.0f%% of the variance\n", samples.size(), faces.size(),
-      pdm.num_modes(), 100.0 * opt.variance_kept);
+  log("ASM: %zu samples (%zu faces), PDM keeps %d modes for %.0f%% of the variance\n", samples.size(),
+      faces.size(), pdm.num_modes(), 100.0 * opt.variance_kept);
 
   // Box prior: where the truth sits relative to the detector's box.
   std::vector<float> scales, dxs, dys;
@@ -198,8 +202,8 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
     parallel_for(n, opt.threads, [&](int j) {
       thread_local detail::OrientationIntegral work;
       const Sample& smp = samples[owner[j]];
-      poses[j] = detail::stage_descriptors(pdm, st, frame, faces[smp.face].image, smp.mirrored, shapes[j], work,
-                                           phi.row(j).data());
+      poses[j] = detail::stage_descriptors(pdm, st, frame, faces[smp.face].image, smp.mirrored, shapes[j],
+                                           work, phi.row(j).data());
       target.row(j) = step_target(model.basis_, poses[j], shapes[j], smp.truth).transpose();
     });
     st.update = ridge_fit(phi, target, opt.ridge, opt.threads, &st.feature_mean, &st.step_mean);

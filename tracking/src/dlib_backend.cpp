@@ -28,7 +28,8 @@ cv::Mat to_grey(const cv::Mat& image) {
 
 class DlibHogDetector final : public FaceDetector {
  public:
-  explicit DlibHogDetector(int upsample) : detector_(dlib::get_frontal_face_detector()), upsample_(upsample) {}
+  explicit DlibHogDetector(int upsample)
+      : detector_(dlib::get_frontal_face_detector()), upsample_(upsample) {}
 
   std::vector<cv::Rect2f> detect(const cv::Mat& image) override {
     cv::Mat grey = to_grey(image);

@@ -22,7 +22,8 @@ std::vector<FaceFile> list_face_files(const std::string& dir) {
       }
     }
   }
-  if (faces.empty()) throw std::runtime_error("face folder '" + dir + "' holds no NAME.jpg|png + NAME.pts pair");
+  if (faces.empty())
+    throw std::runtime_error("face folder '" + dir + "' holds no NAME.jpg|png + NAME.pts pair");
   std::sort(faces.begin(), faces.end(), [](const FaceFile& a, const FaceFile& b) { return a.name < b.name; });
   return faces;
 }

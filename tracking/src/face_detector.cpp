@@ -13,8 +13,8 @@ namespace {
 
 constexpr const char* kHaarCascade = "/usr/share/opencv4/haarcascades/haarcascade_frontalface_alt2.xml";
 
-// Haar boxes are larger than dlib's and sit lower: mapped to dlib's convention by a fixed similarity
-// measured on 300-W training faces where both detectors found the face (docs/notes-tracking.md).
+// Haar boxes are larger than dlib's: mapped to dlib's convention by a fixed shrink. These constants are
+// a rough first guess, NOT yet calibrated on data (docs/notes-tracking.md): Haar is the fallback option.
 constexpr float kHaarScale = 0.80f, kHaarShiftX = 0.0f, kHaarShiftY = 0.02f;
 
 class HaarDetector final : public FaceDetector {
@@ -31,16 +31,20 @@ class HaarDetector final : public FaceDetector {
     if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
       throw std::invalid_argument("image must be 8-bit grey or BGR");
     cv::Mat grey;
-    if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-    else grey = image;
+    if (image.channels() == 3)
+      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    else
+      grey = image;
     cv::equalizeHist(grey, grey);
     std::vector<cv::Rect> found;
     cascade_.detectMultiScale(grey, found, 1.1, 3, 0, cv::Size(40, 40));
-    std::sort(found.begin(), found.end(), [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
+    std::sort(found.begin(), found.end(),
+              [](const cv::Rect& a, const cv::Rect& b) { return a.area() > b.area(); });
     std::vector<cv::Rect2f> boxes;
     for (const cv::Rect& r : found) {
       float side = kHaarScale * 0.5f * (r.width + r.height);
-      float cx = r.x + 0.5f * r.width + kHaarShiftX * r.width, cy = r.y + 0.5f * r.height + kHaarShiftY * r.height;
+      float cx = r.x + 0.5f * r.width + kHaarShiftX * r.width,
+            cy = r.y + 0.5f * r.height + kHaarShiftY * r.height;
       boxes.emplace_back(cx - 0.5f * side, cy - 0.5f * side, side, side);
     }
     return boxes;

@@ -8,15 +8,19 @@
 
 namespace toonface {
 
-LandmarkTracker::LandmarkTracker(std::unique_ptr<LandmarkFitter> fitter, std::unique_ptr<FaceDetector> detector,
-                                 TrackerOptions options)
+LandmarkTracker::LandmarkTracker(std::unique_ptr<LandmarkFitter> fitter,
+                                 std::unique_ptr<FaceDetector> detector, TrackerOptions options)
     : fitter_(std::move(fitter)), detector_(std::move(detector)), options_(options) {
   if (!fitter_ || !detector_) throw std::invalid_argument("LandmarkTracker needs a fitter and a detector");
 }
 
 bool LandmarkTracker::acceptable(const FitResult& fit, const cv::Size& size) const {
   float threshold = options_.lost_quality >= 0 ? options_.lost_quality : fitter_->lost_quality();
-  if (fit.quality < threshold || !fit.landmarks.allFinite()) return false;
+  return fit.quality >= threshold && face_like(fit, size);
+}
+
+bool LandmarkTracker::face_like(const FitResult& fit, const cv::Size& size) const {
+  if (!fit.landmarks.allFinite()) return false;
   if (interocular_distance(fit.landmarks) < options_.min_interocular) return false;
   // The face's centre must stay inside the frame.
   Eigen::Vector2f c = fit.landmarks.colwise().mean().transpose();
@@ -53,7 +57,12 @@ TrackedFrame LandmarkTracker::track(const cv::Mat& frame) {
   has_previous_ = false;
   for (size_t i = 0; i < boxes.size() && i < 3; ++i) {
     FitResult fit = fitter_->fit(frame, boxes[i]);
-    if (acceptable(fit, frame.size())) {
+    // A fit from a fresh detection is also trusted when its shape agrees with the detector's box:
+    // the detector confirms the face where the quality predictor is unsure (e.g. a face cut by the
+    // frame's edge, which the photos it was trained on never show).
+    bool confirmed = face_like(fit, frame.size()) &&
+                     box_iou(detector_like_box(fit.landmarks), boxes[i]) >= options_.confirm_iou;
+    if (confirmed || acceptable(fit, frame.size())) {
       out.landmarks = previous_ = fit.landmarks;
       out.quality = fit.quality;
       out.tracked = has_previous_ = true;

@@ -15,9 +15,9 @@ const std::array<int, kNumLandmarks>& mirror_index() {
       m[a] = b;
       m[b] = a;
     };
-    for (int k = 0; k <= 7; ++k) pair(k, 16 - k);  // jaw
+    for (int k = 0; k <= 7; ++k) pair(k, 16 - k);      // jaw
     for (int k = 0; k < 5; ++k) pair(17 + k, 26 - k);  // brows
-    pair(31, 35);  // nostrils
+    pair(31, 35);                                      // nostrils
     pair(32, 34);
     pair(36, 45);  // eyes: outer corner, upper lid, inner corner, lower lid
     pair(37, 44);

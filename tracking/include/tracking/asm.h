@@ -41,9 +41,9 @@ std::vector<Landmarks> generalized_procrustes(const std::vector<Landmarks>& shap
 /// A point distribution model: shape = mean + modes * b in the normalized (Procrustes) frame.
 /// Represents the plausible face shapes; modes are orthonormal, sorted by decreasing variance.
 struct PointDistributionModel {
-  Landmarks mean;                 ///< centroid 0, Frobenius norm 1
-  Eigen::MatrixXf modes;          ///< 136 x k, orthonormal columns (x0 y0 x1 y1 ... layout)
-  Eigen::VectorXf variances;      ///< k eigenvalues lambda_i
+  Landmarks mean;             ///< centroid 0, Frobenius norm 1
+  Eigen::MatrixXf modes;      ///< 136 x k, orthonormal columns (x0 y0 x1 y1 ... layout)
+  Eigen::VectorXf variances;  ///< k eigenvalues lambda_i
 
   int num_modes() const { return static_cast<int>(variances.size()); }
   /// \brief mean + modes * b (b of size num_modes()).
@@ -86,9 +86,9 @@ struct AsmStage {
 /// Options for training an ASM.
 struct AsmTrainOptions {
   float variance_kept = 0.98f;
-  int starts_per_face = 8;       ///< perturbed starting shapes per (face, mirror) sample
-  bool mirror = true;            ///< augment by horizontal mirroring (iBUG permutation)
-  float ridge = 0.1f;            ///< ridge strength, relative to the mean descriptor energy
+  int starts_per_face = 8;  ///< perturbed starting shapes per (face, mirror) sample
+  bool mirror = true;       ///< augment by horizontal mirroring (iBUG permutation)
+  float ridge = 0.1f;       ///< ridge strength, relative to the mean descriptor energy
   unsigned seed = 1;
   int threads = 2;
   std::vector<AsmStage> stages;  ///< empty = the default coarse-to-fine schedule

@@ -35,6 +35,7 @@ std::unique_ptr<FaceDetector> make_face_detector(const std::string& name);
 
 /// \brief The detection that best matches \p reference (highest IoU), or an empty rectangle when
 /// none overlaps it by at least \p min_iou.
-cv::Rect2f best_match(const std::vector<cv::Rect2f>& boxes, const cv::Rect2f& reference, float min_iou = 0.3f);
+cv::Rect2f best_match(const std::vector<cv::Rect2f>& boxes, const cv::Rect2f& reference,
+                      float min_iou = 0.3f);
 
 }  // namespace toonface

@@ -39,6 +39,9 @@ struct TrackerOptions {
   float lost_quality = -1.f;
   /// Minimum face size (interocular distance in pixels) still accepted as tracked.
   float min_interocular = 8.f;
+  /// A fit from a fresh detection counts as tracked, whatever its quality, when the detector-style box
+  /// of its shape overlaps the detection by at least this IoU (and the shape is face-like).
+  float confirm_iou = 0.5f;
 };
 
 /// One tracked video frame.
@@ -68,6 +71,7 @@ class LandmarkTracker {
 
  private:
   bool acceptable(const FitResult& fit, const cv::Size& size) const;
+  bool face_like(const FitResult& fit, const cv::Size& size) const;
 
   std::unique_ptr<LandmarkFitter> fitter_;
   std::unique_ptr<FaceDetector> detector_;
@@ -79,6 +83,7 @@ class LandmarkTracker {
 /// \brief A fitter by name: "asm" (the model at \p model_path, empty = the project's committed model)
 /// or "dlib" (\p model_path empty = Debian's libdlib-data 68-point predictor).
 /// \throw std::invalid_argument for another name, std::runtime_error if the model cannot be loaded.
-std::unique_ptr<LandmarkFitter> make_landmark_fitter(const std::string& name, const std::string& model_path = "");
+std::unique_ptr<LandmarkFitter> make_landmark_fitter(const std::string& name,
+                                                     const std::string& model_path = "");
 
 }  // namespace toonface
