@@ -13,5 +13,6 @@ foreach(src ${bench_srcs})
   add_executable(bench_${name} ${src})
   target_link_libraries(bench_${name} PRIVATE toonface_avatar toonface_capture toonface_tracking
                         toonface_render benchmark::benchmark opencv_imgcodecs opencv_videoio)
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(bench_${name} PRIVATE TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

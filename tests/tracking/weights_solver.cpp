@@ -9,35 +9,13 @@
 #include <cmath>
 #include <random>
 
+#include "toy_rig.h"
+
 using namespace toonface;
 
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-// A small rig with 68 landmark vertices on a curved face-sized patch (cm) and six expressions that
-// move different landmark groups; no data needed.
-BlendshapeRig toy_rig() {
-  BlendshapeRig rig;
-  rig.name = "toy";
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> ux(-7, 7), uy(-9, 7), ud(-1, 1);
-  rig.neutral.positions.resize(68, 3);
-  for (int j = 0; j < 68; ++j) {
-    const double x = ux(rng), y = uy(rng);
-    rig.neutral.positions.row(j) << x, y, 9.0 - 0.08 * x * x - 0.03 * y * y;
-    rig.neutral.features.push_back(j);
-  }
-  const std::vector<std::pair<int, int>> ranges = {{48, 68}, {48, 60}, {17, 22}, {22, 27}, {36, 42}, {0, 17}};
-  for (std::size_t e = 0; e < ranges.size(); ++e) {
-    Points d = Points::Zero(68, 3);
-    for (int j = ranges[e].first; j < ranges[e].second; ++j) d.row(j) << ud(rng), ud(rng), 0.3 * ud(rng);
-    rig.expressions.names.push_back("jawOpen");  // renamed below; solver options name them
-    rig.expressions.deltas.push_back(d);
-  }
-  rig.expressions.names = {"jawOpen", "mouthPucker", "browDown_L", "browDown_R", "eyeBlink_R", "jawLeft"};
-  return rig;
-}
 
 HeadPose make_pose(double yaw, double pitch, double roll, const Eigen::Vector3d& t) {
   HeadPose pose;
@@ -49,7 +27,7 @@ HeadPose make_pose(double yaw, double pitch, double roll, const Eigen::Vector3d&
 }  // namespace
 
 TEST(WeightsSolver, ToyRigExactRecovery) {
-  const BlendshapeRig rig = toy_rig();
+  const BlendshapeRig rig = test::toy_rig();
   WeightsSolverOptions options;
   options.l1 = options.l2 = 0.0;
   options.iterations = 30;
@@ -68,7 +46,7 @@ TEST(WeightsSolver, ToyRigExactRecovery) {
 }
 
 TEST(WeightsSolver, BoundsRespected) {
-  const BlendshapeRig rig = toy_rig();
+  const BlendshapeRig rig = test::toy_rig();
   WeightsSolverOptions options;
   options.l1 = options.l2 = 0.0;
   options.iterations = 20;
@@ -84,7 +62,7 @@ TEST(WeightsSolver, BoundsRespected) {
 }
 
 TEST(WeightsSolver, WarmStartGivesTheSameAnswer) {
-  const BlendshapeRig rig = toy_rig();
+  const BlendshapeRig rig = test::toy_rig();
   WeightsSolverOptions options;
   options.l1 = options.l2 = 0.0;
   options.iterations = 30;
@@ -100,7 +78,7 @@ TEST(WeightsSolver, WarmStartGivesTheSameAnswer) {
 }
 
 TEST(WeightsSolver, NonFiniteLandmarkIsAClearError) {
-  const BlendshapeRig rig = toy_rig();
+  const BlendshapeRig rig = test::toy_rig();
   const WeightsSolver solver(rig);
   PixelLandmarks u = solver.project(HeadPose{}, Eigen::VectorXd::Zero(solver.expression_count()));
   u(5, 1) = std::nan("");
@@ -116,7 +94,7 @@ TEST(WeightsSolver, NonFiniteLandmarkIsAClearError) {
 }
 
 TEST(WeightsSolver, RigWithoutLandmarksIsAClearError) {
-  BlendshapeRig rig = toy_rig();
+  BlendshapeRig rig = test::toy_rig();
   rig.neutral.features.clear();
   try {
     const WeightsSolver solver(rig);
@@ -124,16 +102,16 @@ TEST(WeightsSolver, RigWithoutLandmarksIsAClearError) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("68 iBUG landmarks"), std::string::npos) << e.what();
   }
-  BlendshapeRig no_names = toy_rig();
+  BlendshapeRig no_names = test::toy_rig();
   no_names.expressions.names.assign(6, "notArkit");
   EXPECT_THROW(WeightsSolver{no_names}, std::invalid_argument);
   WeightsSolverOptions options;
   options.expressions = {"jawOpen", "noSuchShape"};
-  EXPECT_THROW((WeightsSolver{toy_rig(), options}), std::invalid_argument);
+  EXPECT_THROW((WeightsSolver{test::toy_rig(), options}), std::invalid_argument);
 }
 
 TEST(WeightsSolver, WrongWarmStartSizeIsAClearError) {
-  const WeightsSolver solver(toy_rig());
+  const WeightsSolver solver(test::toy_rig());
   WeightsSolution warm;
   warm.weights = Eigen::VectorXd::Zero(3);
   const PixelLandmarks u = solver.project(HeadPose{}, Eigen::VectorXd::Zero(6));

@@ -13,31 +13,11 @@
 #include <random>
 #include <sstream>
 
+#include "toy_rig.h"
+
 using namespace toonface;
 
 namespace {
-
-// The same kind of toy rig as in weights_solver.cpp: 68 landmark vertices, six expressions.
-BlendshapeRig toy_rig() {
-  BlendshapeRig rig;
-  rig.name = "toy";
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> ux(-7, 7), uy(-9, 7), ud(-1, 1);
-  rig.neutral.positions.resize(68, 3);
-  for (int j = 0; j < 68; ++j) {
-    const double x = ux(rng), y = uy(rng);
-    rig.neutral.positions.row(j) << x, y, 9.0 - 0.08 * x * x - 0.03 * y * y;
-    rig.neutral.features.push_back(j);
-  }
-  const std::vector<std::pair<int, int>> ranges = {{48, 68}, {48, 60}, {17, 22}, {22, 27}, {36, 42}, {0, 17}};
-  for (const auto& [first, last] : ranges) {
-    Points d = Points::Zero(68, 3);
-    for (int j = first; j < last; ++j) d.row(j) << ud(rng), ud(rng), 0.3 * ud(rng);
-    rig.expressions.deltas.push_back(d);
-  }
-  rig.expressions.names = {"jawOpen", "mouthPucker", "browDown_L", "browDown_R", "eyeBlink_R", "jawLeft"};
-  return rig;
-}
 
 ExpressionTrackerOptions exact_options() {
   ExpressionTrackerOptions o;
@@ -73,7 +53,7 @@ PixelLandmarks eyes(double ear_right, double ear_left) {
 }  // namespace
 
 TEST(ExpressionTracker, CalibrationRemovesAConstantOffset) {
-  const BlendshapeRig rig = toy_rig();
+  const BlendshapeRig rig = test::toy_rig();
   ExpressionTrackerOptions options = exact_options();
   options.calibration_frames = 5;
   ExpressionTracker tracker(rig, options);
@@ -101,7 +81,7 @@ TEST(ExpressionTracker, CalibrationRemovesAConstantOffset) {
 }
 
 TEST(ExpressionTracker, LostFaceRelaxesToNeutralWithoutAJump) {
-  const BlendshapeRig rig = toy_rig();
+  const BlendshapeRig rig = test::toy_rig();
   ExpressionTrackerOptions options = exact_options();
   options.calibration_frames = 0;
   options.relax_frames = 5;
@@ -128,7 +108,7 @@ TEST(ExpressionTracker, LostFaceRelaxesToNeutralWithoutAJump) {
 }
 
 TEST(ExpressionTracker, WeightsFilterStartsFromTheRelaxedState) {
-  const BlendshapeRig rig = toy_rig();
+  const BlendshapeRig rig = test::toy_rig();
   ExpressionTrackerOptions options = exact_options();
   options.calibration_frames = 0;
   options.weights_filter = OneEuroParams{1.0, 0.0, 1.0};
@@ -146,7 +126,7 @@ TEST(ExpressionTracker, WeightsFilterStartsFromTheRelaxedState) {
 TEST(ExpressionTracker, NonFiniteLandmarksAreAClearError) {
   ExpressionTrackerOptions options;
   options.landmark_filter = OneEuroParams{};
-  ExpressionTracker tracker(toy_rig(), options);
+  ExpressionTracker tracker(test::toy_rig(), options);
   PixelLandmarks u = tracker.solver().project(HeadPose{}, Eigen::VectorXd::Zero(6));
   u(30, 0) = std::nan("");
   try {
@@ -155,7 +135,7 @@ TEST(ExpressionTracker, NonFiniteLandmarksAreAClearError) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("landmark 30"), std::string::npos) << e.what();
   }
-  BlendshapeRig bare = toy_rig();
+  BlendshapeRig bare = test::toy_rig();
   bare.neutral.features.resize(10);
   EXPECT_THROW(ExpressionTracker(bare, options), std::invalid_argument);
 }

@@ -12,20 +12,13 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "data_paths.h"
+
 using namespace toonface;
 
 namespace {
 
-std::string data_path(const std::string& relative) {
-  namespace fs = std::filesystem;
-  std::string dir;
-  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env)
-    dir = env;
-  else
-    dir = std::string(TOONFACE_SOURCE_DIR) + "/../shared/data";
-  std::string p = dir + "/" + relative;
-  return fs::exists(p) ? p : std::string();
-}
+std::string data_path(const std::string& relative) { return test::data_file(relative); }
 
 // A frame of a real clip (frame 100 of headtrackr-capture5) and the tracker's shape on the frame before.
 struct VideoFixture {

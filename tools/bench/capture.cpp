@@ -15,20 +15,13 @@
 #include <string>
 #include <vector>
 
+#include "data_paths.h"
+
 using namespace toonface;
 
 namespace {
 
-std::string clip_path(const std::string& name) {
-  namespace fs = std::filesystem;
-  std::string dir;
-  if (const char* env = std::getenv("TOONFACE_DATA"); env && *env)
-    dir = env;
-  else
-    dir = std::string(TOONFACE_SOURCE_DIR) + "/../shared/data";
-  std::string path = dir + "/video/" + name;
-  return fs::exists(path) ? path : std::string();
-}
+std::string clip_path(const std::string& name) { return test::data_file("video/" + name); }
 
 /// A 400x300 MJPEG clip rendered once (so the benchmarks also run without ../shared).
 std::string rendered_clip() {
