@@ -4,6 +4,7 @@
 
 #include <Eigen/SparseCholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -77,10 +78,20 @@ std::vector<OptimizationStep> optimize_mesh(Points& X, const Triangles& triangle
   }();
 
   const Points X0 = X;
-  Eigen::SparseMatrix<double> L = uniform_laplacian(n, triangles);
-  const Eigen::SparseMatrix<double> LtL = (L.transpose() * L) / static_cast<double>(n);
-  const Points LX0 = L * X0;
-  const Eigen::MatrixXd LtLX0 = L.transpose() * LX0 / static_cast<double>(n);
+  const Eigen::SparseMatrix<double> L = uniform_laplacian(n, triangles);
+  const Eigen::SparseMatrix<double> Lt = L.transpose();
+  const Eigen::SparseMatrix<double> S = (Lt * L) / static_cast<double>(n);
+  const Eigen::MatrixXd SX0 = S * X0;
+  auto normal_of = [&](const Points& P, Eigen::Index t) {
+    const Eigen::Vector3d a = P.row(triangles(t, 0)), b = P.row(triangles(t, 1)), c = P.row(triangles(t, 2));
+    return Eigen::Vector3d((b - a).cross(c - a));
+  };
+  auto flipped = [&](const Points& P) {
+    std::vector<Eigen::Index> out;
+    for (Eigen::Index t = 0; t < triangles.rows(); ++t)
+      if (normal_of(P, t).dot(normal_of(X0, t)) < 0) out.push_back(t);
+    return out;
+  };
   const double feature_w = features.empty() ? 0.0 : opt.gamma / static_cast<double>(features.size());
 
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
@@ -146,32 +157,32 @@ std::vector<OptimizationStep> optimize_mesh(Points& X, const Triangles& triangle
       rhs.row(features[f]) += feature_w * target_features.row(static_cast<Eigen::Index>(f));
       e_feat += (X.row(features[f]) - target_features.row(static_cast<Eigen::Index>(f))).squaredNorm();
     }
-    const Eigen::MatrixXd LD = L * (X - X0);
-    const double e_smooth = LD.squaredNorm() / n;
-    step.energy_before = e_dist + beta * e_smooth + feature_w * e_feat;
-
     for (int v = 0; v < n; ++v) trip.emplace_back(v, v, diag_w[v] + 1e-12);
-    Eigen::SparseMatrix<double> A(n, n);
-    A.setFromTriplets(trip.begin(), trip.end());
-    A += beta * LtL;
-    rhs += beta * LtLX0;
-    // The sparsity of A is that of LtL (the barycentric blocks couple vertices of one triangle, a
-    // subset of LtL's 2-rings), so the symbolic analysis is done once.
+    Eigen::SparseMatrix<double> data(n, n);
+    data.setFromTriplets(trip.begin(), trip.end());
+
+    const Eigen::SparseMatrix<double> A = data + beta * S;
+    const Eigen::MatrixXd b = rhs + beta * SX0;
+    // The sparsity of A is that of LtL (the barycentric blocks couple vertices of one triangle, a subset
+    // of LtL's 2-rings), so the symbolic analysis is done once.
     if (!analyzed) {
       solver.analyzePattern(A);
       analyzed = true;
     }
     solver.factorize(A);
     if (solver.info() != Eigen::Success) throw std::runtime_error("mesh optimization: factorization failed");
-    Points Xnew = solver.solve(rhs);
+    const Points Xnew = solver.solve(b);
+    step.flipped = static_cast<int>(flipped(Xnew).size());
+    const double e_smooth = (L * (X - X0)).squaredNorm() / n;
+    step.energy_before = e_dist + beta * e_smooth + feature_w * e_feat;
 
-    // Energy after the solve with the same correspondences: E is quadratic, evaluate via the system.
-    // E(X) = sum_rows (x^T A x - 2 rhs^T x) + const; the constant is the same before and after.
+    // Energy after the solve with the same correspondences and weights: E is quadratic, evaluate via
+    // the system. E(X) = sum_cols (x^T A x - 2 b^T x) + const; the constant is the same before and after.
     auto quad = [&](const Points& P) {
       double e = 0;
       for (int k = 0; k < 3; ++k) {
         Eigen::VectorXd x = P.col(k);
-        e += x.dot(A * x) - 2 * rhs.col(k).dot(x);
+        e += x.dot(A * x) - 2 * b.col(k).dot(x);
       }
       return e;
     };

@@ -11,17 +11,17 @@ namespace toonface {
 
 /// \brief Weights and schedule of the optimization.
 struct OptimizationOptions {
-  int max_iterations = 30;
+  int max_iterations = 40;
   int min_iterations = 5;
-  double beta_start = 1.0;     ///< smoothness weight of the first iteration
+  double beta_start = 10.0;    ///< smoothness weight of the first iteration (stiff: a smooth fit first)
   double beta_end = 1e-3;      ///< ... lowered geometrically to this
-  double beta_decay = 0.6;     ///< factor per iteration
+  double beta_decay = 0.7;     ///< factor per iteration
   double gamma = 100.0;        ///< feature weight
   double target_weight = 1.0;  ///< weight of the target-to-source term against the source-to-target one
   /// Correspondences farther than this (relative to the target's bounding-box diagonal) or whose
   /// normals differ by more than max_normal_angle are dropped (they'd pull onto the wrong sheet).
   double max_distance = 0.1;
-  double max_normal_angle_deg = 80.0;
+  double max_normal_angle_deg = 60.0;
   /// Stop when no vertex moves more than this (relative to the diagonal) in one iteration.
   double tolerance = 2e-5;
   /// Target samples: the target's vertices plus this many area-weighted random points per vertex.
@@ -36,6 +36,7 @@ struct OptimizationStep {
   double energy_after = 0;   ///< E after the solve (same correspondences, same beta)
   double max_move = 0;       ///< relative to the target's diagonal
   int dropped = 0;           ///< correspondences dropped by the distance/normal tests
+  int flipped = 0;           ///< triangles turned over against the start after the step
 };
 
 /// \brief Minimizes E_dist + beta E_smooth + gamma E_feature over the vertex positions only.
