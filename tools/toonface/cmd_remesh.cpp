@@ -1,6 +1,7 @@
 // toonface remesh: compatible remeshing CR(source, target) with a quality report.
 #include <avatar/annotations.h>
 #include <avatar/mesh_io.h>
+#include <avatar/preview.h>
 #include <avatar/remesh.h>
 
 #include <cstdio>
@@ -16,7 +17,27 @@ namespace {
 struct RemeshArgs {
   std::string source, target, output, source_landmarks, target_landmarks, method = "grbf", report, write_grbf;
   std::string kernel = "inverse-multiquadric";
+  std::string picture;
 };
+
+// Source, G-RBF, optimized and target shells side by side, front over side views (the paper's Figure 1),
+// each framed on its own bounding box.
+void write_remesh_picture(const Mesh& source, const Mesh& grbf, const Mesh& result, const Mesh& target,
+                          const std::string& path) {
+  std::vector<Image> rows;
+  for (double yaw : {0.0, 70.0}) {
+    std::vector<Image> row;
+    for (const Mesh* m : {&source, &grbf, &result, &target}) {
+      const PreviewView view = PreviewView::framing(bounding_box(m->positions), 220, 260, yaw);
+      row.push_back(render_preview(*m, view).image);
+    }
+    rows.push_back(hstack(row));
+  }
+  Image out{rows[0].width, rows[0].height * 2, {}};
+  out.rgba = rows[0].rgba;
+  out.rgba.insert(out.rgba.end(), rows[1].rgba.begin(), rows[1].rgba.end());
+  write_png(out, path);
+}
 
 std::vector<int> landmarks_for(const LoadedMesh& m, const std::string& flag, const std::string& which) {
   if (!flag.empty()) return read_landmarks(flag);
@@ -78,6 +99,8 @@ void run_remesh(const RemeshArgs& args) {
       {"seconds_total", r.seconds_total},
       {"seconds_command", seconds_since(start)}};
   if (!args.report.empty()) write_report(report, args.report);
+  if (!args.picture.empty())
+    write_remesh_picture(submesh(source.mesh, shell), grbf_shell, result_shell, target.mesh, args.picture);
   std::printf("remesh: %s -> %s: rms %.4f%% / %.4f%% of the diagonal, hausdorff %.3f%%, %.2f s\n",
               source.path.c_str(), args.output.c_str(), 100 * d.rms_a_to_b / diag, 100 * d.rms_b_to_a / diag,
               100 * d.hausdorff / diag, r.seconds_total);
@@ -102,6 +125,8 @@ void add_remesh_command(CLI::App& app) {
       ->check(CLI::IsMember({"inverse-multiquadric", "multiquadric"}));
   cmd->add_option("--report", args->report, "write a JSON quality report");
   cmd->add_option("--write-grbf", args->write_grbf, "also write the G-RBF-only result");
+  cmd->add_option("--picture", args->picture,
+                  "write source / G-RBF / optimized / target (front, side) as PNG");
   cmd->callback([args] { run_remesh(*args); });
 }
 
