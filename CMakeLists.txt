@@ -54,3 +54,4 @@ add_subdirectory(tools)
 
 enable_testing()
 add_subdirectory(tests)
+add_subdirectory(tests/fuzz)  # fuzz targets (TOONFACE_FUZZ=ON, clang) and their corpus as regression tests

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -55,8 +58,9 @@ bool parse_double(std::string_view t, double& out) {
   if (t.empty()) return false;
   if (t.front() == '+') t.remove_prefix(1);
   auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
-  if (ec == std::errc::result_out_of_range) {
-    out = std::numeric_limits<double>::infinity();
+  if (ec == std::errc::result_out_of_range && p == t.data() + t.size()) {
+    // from_chars leaves out unset: strtod gives +-HUGE_VAL (infinity) on overflow, 0 on underflow.
+    out = std::strtod(std::string(t).c_str(), nullptr);
     return true;
   }
   return ec == std::errc() && p == t.data() + t.size();
@@ -216,6 +220,14 @@ Mesh parse_ply(const std::string& data, const std::string& name) {
   }
   if (format != "ascii" && format != "binary_little_endian") fail("unsupported PLY format '" + format + "'");
   const bool ascii = format == "ascii";
+  // Every item takes at least one byte per property: a count the data cannot hold is a corrupt header
+  // (and would otherwise loop, or allocate, per claimed item).
+  for (const Element& e : elements)
+    if (e.count > 0 && e.props.empty())
+      fail("element '" + e.name + "' has items but no properties");
+    else if (static_cast<double>(e.count) * static_cast<double>(e.props.size()) >
+             static_cast<double>(data.size() - body))
+      fail("element '" + e.name + "' claims " + std::to_string(e.count) + " items, more than the data holds");
   size_t pos = body;
   std::istringstream text(ascii ? data.substr(body) : std::string());
   auto type_size = [&](const std::string& t) -> size_t {
@@ -278,18 +290,25 @@ Mesh parse_ply(const std::string& data, const std::string& name) {
       for (const Property& prop : e.props) {
         if (prop.list) {
           double c = read_value(prop.count_type);
-          if (c < 0 || c > 1000) fail("bad face size");
-          std::vector<long> idx(static_cast<size_t>(c));
-          for (auto& k : idx) k = static_cast<long>(read_value(prop.type));
+          if (!(c >= 0 && c <= 1000)) fail("bad face size");  // also rejects NaN
+          std::vector<double> values(static_cast<size_t>(c));
+          for (double& x : values) x = read_value(prop.type);
           if (e.name == "face" && (prop.name == "vertex_indices" || prop.name == "vertex_index")) {
+            std::vector<long> idx(values.size());
+            for (size_t k = 0; k < values.size(); ++k) {
+              // Range-checked as a double first: a NaN or huge value must not reach the cast.
+              if (!(values[k] >= 0 && values[k] < static_cast<double>(v.size()))) {
+                char value[32];
+                std::snprintf(value, sizeof value, "%g", values[k]);
+                fail("face uses vertex " + std::string(value) + ", out of range (" +
+                     std::to_string(v.size()) + " vertices)");
+              }
+              idx[k] = static_cast<long>(values[k]);
+            }
             if (idx.size() < 3) fail("face with fewer than 3 vertices");
             for (size_t k = 1; k + 1 < idx.size(); ++k)
               tris.emplace_back(static_cast<int>(idx[0]), static_cast<int>(idx[k]),
                                 static_cast<int>(idx[k + 1]));
-            for (long k : idx)
-              if (k < 0 || k >= static_cast<long>(v.size()))
-                fail("face uses vertex " + std::to_string(k) + ", out of range (" + std::to_string(v.size()) +
-                     " vertices)");
           }
         } else {
           double x = read_value(prop.type);

@@ -2,6 +2,7 @@
 #include <avatar/laplacian.h>
 #include <avatar/mesh_optimization.h>
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 
 #include <algorithm>
@@ -165,13 +166,28 @@ std::vector<OptimizationStep> optimize_mesh(Points& X, const Triangles& triangle
     const Eigen::MatrixXd b = rhs + beta * SX0;
     // The sparsity of A is that of LtL (the barycentric blocks couple vertices of one triangle, a subset
     // of LtL's 2-rings), so the symbolic analysis is done once.
-    if (!analyzed) {
-      solver.analyzePattern(A);
-      analyzed = true;
+    Points Xnew(n, 3);
+    if (n > opt.conjugate_gradient_above) {
+      // Warm-started from X, conjugate gradients lower the (convex, quadratic) energy from the first
+      // iteration on, so an inexact solve still never raises it; a few dozen products replace a
+      // factorization, which dominates on large sources (the ICT head as a cloning source).
+      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg(A);
+      cg.setTolerance(opt.cg_tolerance);
+      cg.setMaxIterations(opt.cg_max_iterations);
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::VectorXd x0 = X.col(k);
+        Xnew.col(k) = cg.solveWithGuess(b.col(k), x0);
+      }
+    } else {
+      if (!analyzed) {
+        solver.analyzePattern(A);
+        analyzed = true;
+      }
+      solver.factorize(A);
+      if (solver.info() != Eigen::Success)
+        throw std::runtime_error("mesh optimization: factorization failed");
+      Xnew = solver.solve(b);
     }
-    solver.factorize(A);
-    if (solver.info() != Eigen::Success) throw std::runtime_error("mesh optimization: factorization failed");
-    const Points Xnew = solver.solve(b);
     step.flipped = static_cast<int>(flipped(Xnew).size());
     const double e_smooth = (L * (X - X0)).squaredNorm() / n;
     step.energy_before = e_dist + beta * e_smooth + feature_w * e_feat;

@@ -65,6 +65,41 @@ PcaModel build_pca(const std::vector<Points>& heads, double kept_variance, int m
   return model;
 }
 
+PcaModel pca_from_identity_space(const Points& base, const std::vector<Points>& deltas, double kept_variance,
+                                 int max_modes) {
+  if (deltas.empty()) throw std::invalid_argument("identity space has no modes");
+  if (!(kept_variance > 0.0 && kept_variance <= 1.0))
+    throw std::invalid_argument("kept variance must be in (0, 1], got " + std::to_string(kept_variance));
+  const Eigen::Index n = base.rows();
+  const Eigen::Index h = static_cast<Eigen::Index>(deltas.size());
+  Eigen::MatrixXd d(3 * n, h);
+  for (Eigen::Index i = 0; i < h; ++i) {
+    if (deltas[i].rows() != n)
+      throw std::invalid_argument("identity mode " + std::to_string(i) + " has " +
+                                  std::to_string(deltas[i].rows()) + " vertices, the base " +
+                                  std::to_string(n));
+    d.col(i) = Eigen::Map<const Eigen::VectorXd>(deltas[i].data(), 3 * n);
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d.transpose() * d);
+  const Eigen::VectorXd values = eig.eigenvalues().reverse().cwiseMax(0.0);
+  const Eigen::MatrixXd vectors = eig.eigenvectors().rowwise().reverse();
+  PcaModel model;
+  model.mean = Eigen::Map<const Eigen::VectorXd>(base.data(), 3 * n);
+  model.total_variance = values.sum();
+  const int limit = max_modes > 0 ? std::min<int>(max_modes, static_cast<int>(h)) : static_cast<int>(h);
+  const double target = kept_variance * model.total_variance * (1.0 - 1e-12);
+  int k = 0;
+  double kept = 0.0;
+  while (k < limit && values[k] > 1e-12 * model.total_variance && kept < target) kept += values[k++];
+  model.variances = values.head(k);
+  model.modes.resize(3 * n, k);
+  for (int j = 0; j < k; ++j) {
+    Eigen::VectorXd e = d * vectors.col(j);
+    model.modes.col(j) = e / e.norm();
+  }
+  return model;
+}
+
 Points reconstruct(const PcaModel& model, const Eigen::VectorXd& coefficients) {
   if (coefficients.size() > model.mode_count())
     throw std::invalid_argument("PCA model has " + std::to_string(model.mode_count()) + " modes, got " +

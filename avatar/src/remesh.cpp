@@ -74,6 +74,18 @@ RemeshResult compatible_remesh(const Mesh& source, const std::vector<int>& sourc
   Mesh shell = submesh(welded, shell_vertices);
   std::vector<int> shell_features;
   for (int w : welded_features) shell_features.push_back(welded_to_shell[w]);
+  // The target's shell likewise: the welded components holding its features. Its other parts (eyes,
+  // teeth, hair) are not surface to fit: a skin pulled onto them would wrap the eyeballs.
+  std::vector<int> target_to_welded;
+  const Mesh target_welded = weld(target, options.weld_tolerance, &target_to_welded);
+  const std::vector<int> target_comp = connected_components(target_welded);
+  std::set<int> target_parts;
+  for (int f : target_features) target_parts.insert(target_comp[target_to_welded[f]]);
+  std::vector<int> target_keep;
+  for (int v = 0; v < target_welded.vertex_count(); ++v)
+    if (target_parts.count(target_comp[v])) target_keep.push_back(v);
+  const Mesh target_shell = submesh(target_welded, target_keep);
+
   Points target_points(static_cast<Eigen::Index>(target_features.size()), 3);
   for (size_t k = 0; k < target_features.size(); ++k)
     target_points.row(static_cast<Eigen::Index>(k)) = target.positions.row(target_features[k]);
@@ -89,7 +101,7 @@ RemeshResult compatible_remesh(const Mesh& source, const std::vector<int>& sourc
   Points opt_shell = grbf_shell;
   t = std::chrono::steady_clock::now();
   if (options.optimize)
-    out.steps = optimize_mesh(opt_shell, shell.triangles, shell_features, target_points, target,
+    out.steps = optimize_mesh(opt_shell, shell.triangles, shell_features, target_points, target_shell,
                               options.optimization);
   out.seconds_optimize = since(t);
 
@@ -139,6 +151,7 @@ RemeshResult compatible_remesh(const Mesh& source, const std::vector<int>& sourc
   out.result = place(opt_shell);
   for (int v = 0; v < source.vertex_count(); ++v)
     if (comp[to_welded[v]] == shell_id) out.shell.push_back(v);
+  out.target_shell = target_shell;
   out.seconds_total = since(start);
   return out;
 }

@@ -172,7 +172,7 @@ WeightsCsv::WeightsCsv(const std::string& path, const std::vector<std::string>& 
 }
 
 void WeightsCsv::write(long frame, double time_s, bool tracked, const Eigen::VectorXd& weights,
-                       const HeadPose& pose) {
+                       const RenderPose& pose) {
   if (static_cast<size_t>(weights.size()) != count_)
     throw std::invalid_argument("weights CSV '" + path_ + "' has " + std::to_string(count_) +
                                 " columns, got " + std::to_string(weights.size()) + " weights");

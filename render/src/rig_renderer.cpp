@@ -76,6 +76,13 @@ void main() {
 }
 )";
 
+// Flat piece IDs for the hidden-part probes (see learn_hidden_parts()).
+const char* kIdFragment = R"(#version 330 core
+uniform vec4 id_color;
+out vec4 color;
+void main() { color = id_color; }
+)";
+
 Eigen::Matrix4f perspective(double fov_y_deg, double aspect, double near, double far) {
   const double f = 1.0 / std::tan(fov_y_deg * M_PI / 360.0);
   Eigen::Matrix4f m = Eigen::Matrix4f::Zero();
@@ -128,7 +135,7 @@ void check_rig(const BlendshapeRig& rig) {
 
 }  // namespace
 
-Eigen::Matrix3d rotation_matrix(const HeadPose& pose) {
+Eigen::Matrix3d rotation_matrix(const RenderPose& pose) {
   return (Eigen::AngleAxisd(pose.yaw, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(pose.pitch, Eigen::Vector3d::UnitX()) *
           Eigen::AngleAxisd(pose.roll, Eigen::Vector3d::UnitZ()))
@@ -183,6 +190,7 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
   for (int v = 0; v < n; ++v)
     weld_[v] = first_at.emplace(Eigen::Vector3d(p0.row(v).transpose()), v).first->second;
   normal_sums_.assign(3 * size_t(n), 0.f);
+  find_parts();
 
   // Framing: the neutral's box centred, fit in both directions with a margin.
   center_ = (0.5 * (lo + hi)).cast<float>();
@@ -201,6 +209,7 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
   context_.make_current();
   try {
     toon_program_ = gl::make_program(kToonVertex, kToonFragment, "toon shader");
+    id_program_ = gl::make_program(kToonVertex, kIdFragment, "piece ID shader");
     glGenVertexArrays(1, &vao_);
     glBindVertexArray(vao_);
     glGenBuffers(1, &dynamic_vbo_);
@@ -243,6 +252,7 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
     }
     create_framebuffers();
     gl::check_error("RigRenderer setup");
+    learn_hidden_parts();
   } catch (...) {
     destroy_gl();
     throw;
@@ -277,7 +287,9 @@ void RigRenderer::destroy_gl() {
   glDeleteBuffers(1, &dynamic_vbo_);
   glDeleteVertexArrays(1, &vao_);
   glDeleteProgram(toon_program_);
+  glDeleteProgram(id_program_);
   fbo_ = color_rb_ = depth_rb_ = texture_ = ebo_ = uv_vbo_ = dynamic_vbo_ = vao_ = toon_program_ = 0;
+  id_program_ = 0;
 }
 
 RigRenderer::~RigRenderer() {
@@ -304,6 +316,7 @@ void RigRenderer::set_identity(const Eigen::VectorXd& identity) {
   }
   base_ = std::move(base);
   dirty_ = true;
+  learn_pending_ = true;  // the identity moves the pieces: learn again before the next frame
 }
 
 void RigRenderer::blend(const Eigen::VectorXd& weights) {
@@ -380,7 +393,173 @@ cv::Rect RigRenderer::screen_box(const Eigen::Matrix4f& clip_from_model, int pad
   return box & cv::Rect(0, 0, w, h);
 }
 
-cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const HeadPose& pose) {
+Eigen::Matrix4f RigRenderer::model_view_matrix(const RenderPose& pose) const {
+  // Pivot at the head's centre, pose rotation, then translation in head heights; the camera sits on
+  // +z looking at the origin.
+  Eigen::Affine3f model_view = Eigen::Affine3f::Identity();
+  model_view.translate(Eigen::Vector3f(0, 0, -camera_distance_));
+  model_view.translate((pose.translation * head_height_).cast<float>());
+  model_view.rotate(rotation_matrix(pose).cast<float>());
+  model_view.translate(-center_);
+  return model_view.matrix();
+}
+
+Eigen::Matrix4f RigRenderer::projection_matrix() const {
+  // Flip y so that GL's bottom-up rows read back top-down into the cv::Mat (winding flips with it).
+  Eigen::Matrix4f projection =
+      perspective(options_.field_of_view_deg, double(options_.width) / options_.height, near_, far_);
+  projection.row(1) *= -1.f;
+  return projection;
+}
+
+void RigRenderer::find_parts() {
+  // Connected pieces over the welded vertices (union-find), then triangles sorted by piece so that
+  // each piece is one contiguous index range.
+  const size_t n = weld_.size(), triangle_count = triangles_.size() / 3;
+  std::vector<int> parent(n);
+  for (size_t v = 0; v < n; ++v) parent[v] = static_cast<int>(v);
+  auto find = [&](int v) {
+    while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
+    return v;
+  };
+  for (size_t t = 0; t < triangle_count; ++t) {
+    const int a = find(weld_[triangles_[3 * t]]);
+    for (int k = 1; k < 3; ++k) {
+      const int b = find(weld_[triangles_[3 * t + k]]);
+      if (a != b) parent[size_t(b)] = a;
+    }
+  }
+  std::vector<int> piece_of_root(n, -1), triangle_piece(triangle_count);
+  int pieces = 0;
+  for (size_t t = 0; t < triangle_count; ++t) {
+    int& piece = piece_of_root[size_t(find(weld_[triangles_[3 * t]]))];
+    if (piece < 0) piece = pieces++;
+    triangle_piece[t] = piece;
+  }
+  part_first_.assign(size_t(pieces) + 1, 0);
+  for (int piece : triangle_piece) ++part_first_[size_t(piece) + 1];
+  for (int k = 0; k < pieces; ++k) part_first_[size_t(k) + 1] += part_first_[size_t(k)];
+  std::vector<int> next(part_first_.begin(), part_first_.end() - 1);
+  std::vector<std::uint32_t> sorted(triangles_.size());
+  for (size_t t = 0; t < triangle_count; ++t) {
+    const int slot = next[size_t(triangle_piece[t])]++;
+    for (int k = 0; k < 3; ++k) sorted[3 * size_t(slot) + k] = triangles_[3 * t + k];
+  }
+  triangles_ = std::move(sorted);
+}
+
+std::vector<int> RigRenderer::probe_visible(const Eigen::VectorXd& weights, const RenderPose& pose) {
+  // Pixels per piece in an ID render at the output size (no shading, no outline).
+  blend(weights);
+  glBindBuffer(GL_ARRAY_BUFFER, dynamic_vbo_);
+  glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(vertex_data_.size() * sizeof(float)), vertex_data_.data());
+  const Eigen::Matrix4f mv = model_view_matrix(pose), projection = projection_matrix();
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  glViewport(0, 0, options_.width, options_.height);
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CW);
+  glBindVertexArray(vao_);
+  glUseProgram(id_program_);
+  glUniformMatrix4fv(gl::uniform(id_program_, "model_view"), 1, GL_FALSE, mv.data());
+  glUniformMatrix4fv(gl::uniform(id_program_, "projection"), 1, GL_FALSE, projection.data());
+  const GLint id_color = gl::uniform(id_program_, "id_color");
+  const int pieces = part_count();
+  for (int k = 0; k < pieces; ++k) {
+    const int id = k + 1;  // 0 = background
+    glUniform4f(id_color, float(id & 255) / 255.f, float((id >> 8) & 255) / 255.f, float(id >> 16) / 255.f,
+                1.f);
+    glDrawElements(GL_TRIANGLES, 3 * (part_first_[size_t(k) + 1] - part_first_[size_t(k)]), GL_UNSIGNED_INT,
+                   reinterpret_cast<void*>(3 * size_t(part_first_[size_t(k)]) * sizeof(std::uint32_t)));
+  }
+  glBindVertexArray(0);
+  glFrontFace(GL_CCW);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DEPTH_TEST);
+  cv::Mat ids(options_.height, options_.width, CV_8UC4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, options_.width, options_.height, GL_RGBA, GL_UNSIGNED_BYTE, ids.data);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  std::vector<int> counts(size_t(pieces), 0);
+  for (const cv::Vec4b *p = ids.ptr<cv::Vec4b>(), *end = p + ids.total(); p != end; ++p) {
+    const int id = (*p)[0] | ((*p)[1] << 8) | ((*p)[2] << 16);
+    if (id > 0 && id <= pieces) ++counts[size_t(id - 1)];
+  }
+  return counts;
+}
+
+void RigRenderer::learn_hidden_parts() {
+  learn_pending_ = false;
+  hidden_.clear();
+  hidden_flag_.assign(size_t(part_count()), 0);
+  if (!options_.skip_hidden_parts || part_count() < 2) return;
+  const RenderPose poses[] = {{0, 0, 0}, {0.7, 0, 0}, {-0.7, 0, 0}, {0, 0.5, 0}, {0, -0.5, 0}};
+  const int expressions = expression_count();
+  Eigen::VectorXd weights = Eigen::VectorXd::Zero(expressions);
+  // Pieces some pose shows at rest are always drawn.
+  std::vector<char> seen(size_t(part_count()), 0);
+  for (const RenderPose& pose : poses) {
+    const std::vector<int> counts = probe_visible(weights, pose);
+    for (size_t k = 0; k < counts.size(); ++k) seen[k] |= counts[k] > 0;
+  }
+  std::vector<int> index_of(size_t(part_count()), -1);
+  for (int k = 0; k < part_count(); ++k)
+    if (!seen[size_t(k)]) {
+      index_of[size_t(k)] = static_cast<int>(hidden_.size());
+      hidden_.push_back({k, {}});
+      hidden_flag_[size_t(k)] = 1;
+    }
+  if (hidden_.empty()) {
+    dirty_ = true;
+    return;
+  }
+  // Which hidden pieces a weight of one expression shows in any pose.
+  auto revealed_at = [&](int expression, double w) {
+    weights.setZero();
+    weights[expression] = w;
+    std::vector<char> shown(hidden_.size(), 0);
+    for (const RenderPose& pose : poses) {
+      const std::vector<int> counts = probe_visible(weights, pose);
+      for (size_t h = 0; h < hidden_.size(); ++h) shown[h] |= counts[size_t(hidden_[h].part)] > 0;
+    }
+    return shown;
+  };
+  const float ladder[] = {0.125f, 0.25f, 0.5f};
+  for (int i = 0; i < expressions; ++i) {
+    const std::vector<char> at_one = revealed_at(i, 1.0);
+    if (std::find(at_one.begin(), at_one.end(), 1) == at_one.end()) continue;
+    // Largest probed weight that still hides each piece (0: even 1/8 shows it).
+    std::vector<float> hides(hidden_.size(), 0.f);
+    std::vector<char> shown(hidden_.size(), 0);
+    for (float w : ladder) {
+      const std::vector<char> now = revealed_at(i, w);
+      for (size_t h = 0; h < hidden_.size(); ++h) {
+        shown[h] |= now[h];
+        if (!shown[h]) hides[h] = w;
+      }
+    }
+    for (size_t h = 0; h < hidden_.size(); ++h)
+      if (at_one[h]) hidden_[h].revealers.push_back({i, hides[h]});
+  }
+  dirty_ = true;  // the probes left their blends in the buffers
+}
+
+bool RigRenderer::needs_part(size_t hidden, const Eigen::VectorXd& weights) const {
+  double sum = 0;
+  for (const auto& [i, hides] : hidden_[hidden].revealers) {
+    const double w = weights[i];
+    if (w <= 0) continue;
+    if (hides == 0.f) return true;
+    sum += w / hides;
+  }
+  return sum >= 0.7;  // shapes add up: two half-revealing weights together may reveal
+}
+
+cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& pose) {
   if (weights.size() != static_cast<Eigen::Index>(shapes_.size()))
     throw std::invalid_argument("rig '" + rig_name_ + "' has " + std::to_string(shapes_.size()) +
                                 " expressions, got " + std::to_string(weights.size()) + " weights");
@@ -389,6 +568,7 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const HeadPose& pose
       !pose.translation.allFinite())
     throw std::invalid_argument("head pose must be finite");
   context_.make_current();
+  if (learn_pending_) learn_hidden_parts();
 
   auto start = Clock::now();
   timings_ = {};
@@ -401,19 +581,8 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const HeadPose& pose
     timings_.blend_ms = ms_since(start);
   }
 
-  // model: pivot at the head's centre, pose rotation, then translation in head heights; the camera
-  // sits on +z looking at the origin.
   start = Clock::now();
-  Eigen::Affine3f model_view = Eigen::Affine3f::Identity();
-  model_view.translate(Eigen::Vector3f(0, 0, -camera_distance_));
-  model_view.translate((pose.translation * head_height_).cast<float>());
-  model_view.rotate(rotation_matrix(pose).cast<float>());
-  model_view.translate(-center_);
-  // Flip y so that GL's bottom-up rows read back top-down into the cv::Mat (winding flips with it).
-  Eigen::Matrix4f projection =
-      perspective(options_.field_of_view_deg, double(options_.width) / options_.height, near_, far_);
-  projection.row(1) *= -1.f;
-  const Eigen::Matrix4f mv = model_view.matrix();
+  const Eigen::Matrix4f mv = model_view_matrix(pose), projection = projection_matrix();
   const Eigen::Vector3f light = options_.light.normalized().cast<float>();
   const float base_color[3] = {options_.base_color[0], options_.base_color[1], options_.base_color[2]};
 
@@ -437,7 +606,33 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const HeadPose& pose
   glUniform1i(gl::uniform(toon_program_, "textured"), texture_ != 0);
   glUniform3fv(gl::uniform(toon_program_, "base_color"), 1, base_color);
   glUniform3f(gl::uniform(toon_program_, "light"), light.x(), light.y(), light.z());
-  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(triangles_.size()), GL_UNSIGNED_INT, nullptr);
+  // Pieces hidden at rest only when the weights may reveal them; contiguous pieces in one draw.
+  const bool probed_range = (weights.size() == 0 || (weights.minCoeff() >= 0 && weights.maxCoeff() <= 1)) &&
+                            std::abs(pose.yaw) <= 0.7 && std::abs(pose.pitch) <= 0.5;
+  std::vector<char> draw(size_t(part_count()), 1);
+  if (!hidden_.empty() && probed_range) {
+    bool any_hidden = false;
+    for (size_t h = 0; h < hidden_.size(); ++h) {
+      if (hidden_[h].revealers.empty()) continue;
+      draw[size_t(hidden_[h].part)] = needs_part(h, weights);
+      any_hidden |= draw[size_t(hidden_[h].part)] != 0;
+    }
+    for (const HiddenPart& part : hidden_)  // never shown by a probe: drawn with the other hidden pieces
+      if (part.revealers.empty()) draw[size_t(part.part)] = any_hidden;
+  }
+  for (int k = 0; k < part_count();) {
+    if (!draw[size_t(k)]) {
+      ++k;
+      continue;
+    }
+    int end = k + 1;
+    while (end < part_count() && draw[size_t(end)]) ++end;
+    const int first = part_first_[size_t(k)], count = part_first_[size_t(end)] - first;
+    glDrawElements(GL_TRIANGLES, 3 * count, GL_UNSIGNED_INT,
+                   reinterpret_cast<void*>(3 * size_t(first) * sizeof(std::uint32_t)));
+    timings_.triangles_drawn += count;
+    k = end;
+  }
   glBindVertexArray(0);
   glFrontFace(GL_CCW);
   glDisable(GL_CULL_FACE);
@@ -471,7 +666,7 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const HeadPose& pose
   return image;
 }
 
-cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const HeadPose& pose,
+cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& pose,
                             const RenderOverlay& overlay) {
   cv::Mat image = render(weights, pose);
   auto start = Clock::now();

@@ -81,6 +81,7 @@ TEST(BuiltinCartoon, LandmarksAndExpressions) {
   const auto& f = rig().neutral.features;
   ASSERT_EQ(f.size(), 68u);
   check_landmarks(f, rig().vertex_count(), "builtin-cartoon");
+  EXPECT_EQ(std::set<int>(f.begin(), f.end()).size(), 68u);
   const Points& p0 = rig().neutral.positions;
   for (int k : {0, 17, 36, 39, 48}) EXPECT_LT(p0(f[k], 0), -0.3) << k;
   for (int k : {16, 26, 42, 45, 54}) EXPECT_GT(p0(f[k], 0), 0.3) << k;

@@ -177,7 +177,7 @@ TEST(WeightsCsv, WritesAHeaderAndOneLinePerFrame) {
   const std::string path = test::scratch_dir("weights_csv") + "/out.csv";
   {
     WeightsCsv csv(path, {"jawOpen", "eyeBlink_L"});
-    HeadPose pose;
+    RenderPose pose;
     pose.yaw = 0.25;
     csv.write(0, 0.0, true, Eigen::Vector2d(0.5, 0.0), pose);
     csv.write(1, 0.04, false, Eigen::Vector2d(0.0, 1.0));

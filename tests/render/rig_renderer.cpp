@@ -107,24 +107,24 @@ TEST(RigRenderer, PoseMovesAndTurnsTheHead) {
   const cv::Vec3b bg = renderer.options().background;
   cv::Point2d c0 = centroid(foreground(renderer.render(weights(0)), bg));
 
-  HeadPose right;
+  RenderPose right;
   right.translation = {0.2, 0, 0};  // a fifth of the head's height to the right
   cv::Point2d c1 = centroid(foreground(renderer.render(weights(0), right), bg));
   EXPECT_GT(c1.x, c0.x + 20);
   EXPECT_NEAR(c1.y, c0.y, 2);
 
-  HeadPose up;
+  RenderPose up;
   up.translation = {0, 0.2, 0};
   cv::Point2d c2 = centroid(foreground(renderer.render(weights(0), up), bg));
   EXPECT_LT(c2.y, c0.y - 20);
 
-  HeadPose closer;
+  RenderPose closer;
   closer.translation = {0, 0, 0.5};
   EXPECT_GT(cv::countNonZero(foreground(renderer.render(weights(0), closer), bg)),
             1.3 * cv::countNonZero(foreground(renderer.render(weights(0)), bg)));
 
   // Yaw turns the nose: it sticks out of the silhouette on the side it turns to.
-  HeadPose turned;
+  RenderPose turned;
   turned.yaw = 1.2;
   cv::Mat front = renderer.render(weights(0));
   cv::Mat side = renderer.render(weights(0), turned);
@@ -136,13 +136,13 @@ TEST(RigRenderer, PoseMovesAndTurnsTheHead) {
 }
 
 TEST(RigRenderer, RotationMatrixFollowsTheDocumentedConvention) {
-  HeadPose yaw;
+  RenderPose yaw;
   yaw.yaw = M_PI / 2;
   EXPECT_TRUE((rotation_matrix(yaw) * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
-  HeadPose pitch;
+  RenderPose pitch;
   pitch.pitch = M_PI / 2;
   EXPECT_TRUE((rotation_matrix(pitch) * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitY(), 1e-12));
-  HeadPose roll;
+  RenderPose roll;
   roll.roll = M_PI / 2;
   EXPECT_TRUE((rotation_matrix(roll) * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitX(), 1e-12));
 }
@@ -185,7 +185,7 @@ TEST(RigRenderer, RejectsWrongInput) {
   RigRenderer renderer(context(), test::sphere_rig());
   EXPECT_THROW(renderer.render(Eigen::VectorXd::Zero(3)), std::invalid_argument);
   EXPECT_THROW(renderer.render(weights(NAN)), std::invalid_argument);
-  HeadPose bad;
+  RenderPose bad;
   bad.yaw = INFINITY;
   EXPECT_THROW(renderer.render(weights(0), bad), std::invalid_argument);
 
@@ -240,4 +240,92 @@ TEST(RigRenderer, JeelizBoyIsTexturedAndOpensItsMouth) {
   cv::Point2d c = centroid(changed);
   EXPECT_GT(c.y, head.y + 0.45 * head.height);
   EXPECT_NEAR(c.x, head.x + head.width / 2.0, 0.15 * head.width);
+}
+
+namespace {
+
+// A sphere head with a small ball inside (a hidden piece, like teeth) and one expression "reveal" that
+// pushes the ball out through the front of the head, proportionally to its weight.
+BlendshapeRig head_with_inner_ball() {
+  BlendshapeRig rig = test::sphere_rig();
+  rig.name = "test-inner-ball";
+  const Mesh ball = test::icosphere(2);
+  const Eigen::Index n0 = rig.neutral.positions.rows(), t0 = rig.neutral.triangles.rows();
+  const Eigen::Index n1 = ball.positions.rows();
+  rig.neutral.positions.conservativeResize(n0 + n1, 3);
+  rig.neutral.positions.bottomRows(n1) = 3.0 * ball.positions;  // radius 3 inside radius 10
+  rig.neutral.triangles.conservativeResize(t0 + ball.triangles.rows(), 3);
+  rig.neutral.triangles.bottomRows(ball.triangles.rows()) = ball.triangles.array() + int(n0);
+  for (auto& delta : rig.expressions.deltas)
+    delta.conservativeResize(n0 + n1, 3), delta.bottomRows(n1).setZero();
+  Points reveal = Points::Zero(n0 + n1, 3);
+  reveal.bottomRows(n1).col(2).setConstant(16.0);  // ball centre to z = 16 at weight 1
+  rig.expressions.names.push_back("reveal");
+  rig.expressions.deltas.push_back(reveal);
+  return rig;
+}
+
+int differing_pixels(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  return cv::countNonZero(diff);
+}
+
+}  // namespace
+
+TEST(RigRenderer, SkipsAHiddenPieceUntilAWeightRevealsIt) {
+  const BlendshapeRig rig = head_with_inner_ball();
+  RenderOptions all;
+  all.skip_hidden_parts = false;
+  RigRenderer skipping(context(), rig), full(context(), rig, all);
+  EXPECT_EQ(skipping.part_count(), 2);
+  ASSERT_EQ(skipping.hidden_part_count(), 1);
+  EXPECT_EQ(full.hidden_part_count(), 0);
+  const int head_triangles = int(test::sphere_rig().neutral.triangle_count());
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(rig.expressions.size());
+  for (double reveal : {0.0, 0.1, 0.3, 0.6, 1.0}) {
+    for (double jaw : {0.0, 0.5}) {
+      w << jaw, reveal;
+      const cv::Mat a = skipping.render(w), b = full.render(w);
+      EXPECT_EQ(differing_pixels(a, b), 0) << "reveal " << reveal << " jaw " << jaw;
+      if (reveal == 0.0) EXPECT_EQ(skipping.last_timings().triangles_drawn, head_triangles);
+    }
+  }
+  w << 0.0, 1.0;
+  skipping.render(w);
+  EXPECT_EQ(skipping.last_timings().triangles_drawn, int(rig.neutral.triangle_count()));
+  // Beyond the probed poses every piece is drawn.
+  w << 0.0, 0.0;
+  skipping.render(w, RenderPose{1.2, 0, 0});
+  EXPECT_EQ(skipping.last_timings().triangles_drawn, int(rig.neutral.triangle_count()));
+}
+
+TEST(RigRenderer, JeelizBoyLooksTheSameWithHiddenPartsSkipped) {
+  TOONFACE_REQUIRE_DATA("meshes/jeeliz/boy/base.obj");
+  BlendshapeRig boy = load_jeeliz_set(test::data_file("meshes/jeeliz/boy"));
+  RenderOptions all;
+  all.skip_hidden_parts = false;
+  RigRenderer skipping(context(), boy), full(context(), boy, all);
+  EXPECT_GE(skipping.hidden_part_count(), 1);
+  // Weights as a tracker gives them: most near zero, a few active, some mouth opening; a few poses.
+  std::srand(7);
+  Eigen::VectorXd w(boy.expressions.size());
+  int fewer = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    for (Eigen::Index i = 0; i < w.size(); ++i) {
+      const double r = std::rand() / double(RAND_MAX);
+      w[i] = r < 0.6 ? 0.0 : (r - 0.6) / 0.4 * (trial % 3 == 0 ? 1.0 : 0.3);
+    }
+    const RenderPose pose{0.5 * std::sin(trial), 0.3 * std::cos(trial), 0.2 * std::sin(2.0 * trial)};
+    const cv::Mat a = skipping.render(w, pose), b = full.render(w, pose);
+    // Triangle order within the drawn pieces is the same, so the pixels are identical.
+    EXPECT_EQ(differing_pixels(a, b), 0) << "trial " << trial;
+    fewer += skipping.last_timings().triangles_drawn < full.last_timings().triangles_drawn;
+  }
+  w.setZero();
+  skipping.render(w);
+  full.render(w);
+  EXPECT_LT(skipping.last_timings().triangles_drawn, 0.6 * full.last_timings().triangles_drawn);
+  EXPECT_GE(fewer, 1);
 }

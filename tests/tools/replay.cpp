@@ -10,6 +10,8 @@
 #include <sys/wait.h>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 
 namespace {
@@ -19,8 +21,8 @@ struct CommandResult {
   std::string output;
 };
 
-CommandResult run(const std::string& args) {
-  std::string cmd = "EGL_PLATFORM=surfaceless " + std::string(TOONFACE_BIN) + " " + args + " 2>&1";
+CommandResult run(const std::string& args, const std::string& prefix = "EGL_PLATFORM=surfaceless") {
+  std::string cmd = prefix + " " + std::string(TOONFACE_BIN) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[512];
@@ -36,6 +38,36 @@ int count_frames(const std::string& path) {
   while (video.read(frame) && !frame.empty()) ++n;
   return n;
 }
+
+// The first \p frames frames of cap13 as PNGs in \p dir (the image source replays them at 25 fps).
+void write_frames(const std::string& dir, int frames) {
+  cv::VideoCapture video(toonface::test::data_file("video/cap13_edit2.webm"));
+  cv::Mat frame;
+  for (int i = 0; i < frames && video.read(frame); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/f%03d.png", i);
+    cv::imwrite(dir + name, frame);
+  }
+}
+
+/// A small tmpfs mounted for one test (needs root; unmounted at the end).
+class SmallDisk {
+ public:
+  SmallDisk(const std::string& dir, int megabytes) : dir_(dir) {
+    std::filesystem::create_directories(dir);
+    const std::string cmd =
+        "mount -t tmpfs -o size=" + std::to_string(megabytes) + "m tmpfs " + dir + " 2>/dev/null";
+    mounted_ = std::system(cmd.c_str()) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) std::system(("umount " + dir_).c_str());
+  }
+  bool mounted() const { return mounted_; }
+
+ private:
+  std::string dir_;
+  bool mounted_ = false;
+};
 
 }  // namespace
 
@@ -88,4 +120,59 @@ TEST(Replay, UnwritableRecording) {
                               " --headless --avatar cartoon --record /nonexistent/dir/out.mp4");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("cannot record to"), std::string::npos) << r.output;
+}
+
+TEST(Replay, ZeroFrameVideo) {
+  const std::string dir = toonface::test::scratch_dir("replay_zero");
+  {
+    cv::VideoWriter writer(dir + "/zero.avi", cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                           25.0, cv::Size(64, 48));
+    ASSERT_TRUE(writer.isOpened());
+  }  // closed without a frame
+  const CommandResult r =
+      run("replay " + dir + "/zero.avi --headless --avatar cartoon --record " + dir + "/out.mp4");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("toonface: error:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no frames"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out.mp4"));  // nothing recorded, no empty file left
+}
+
+TEST(Replay, FullDiskDuringRecordingKeepsWhatWasWritten) {
+  TOONFACE_REQUIRE_DATA("video/cap13_edit2.webm");
+  const std::string dir = toonface::test::scratch_dir("replay_full_disk");
+  // 40 MB with 7.9 MB taken: the recorder's 32 MB reserve is crossed after about 100 frames.
+  SmallDisk disk(dir + "/disk", 40);
+  if (!disk.mounted()) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  {
+    std::ofstream filler(dir + "/disk/filler", std::ios::binary);
+    const std::string block(1 << 20, 'x');
+    for (int i = 0; i < 7; ++i) filler << block;
+    filler << std::string(900 << 10, 'x');  // leaves about 100 frames of room above the reserve
+  }
+  const std::string out = dir + "/disk/out.mp4";
+  const CommandResult r = run("replay " + toonface::test::data_file("video/cap13_edit2.webm") +
+                              " --headless --avatar cartoon --side-by-side --record " + out);
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("disk is full"), std::string::npos) << r.output;
+  // "recording 'PATH' stopped after N frames": the file holds exactly those N frames and plays.
+  const size_t at = r.output.find("stopped after ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const int written = std::atoi(r.output.c_str() + at + std::strlen("stopped after "));
+  EXPECT_GT(written, 0);
+  EXPECT_LT(written, 752);
+  EXPECT_EQ(count_frames(out), written);
+}
+
+TEST(Replay, ShowsAWindowUnderXvfb) {
+  TOONFACE_REQUIRE_DATA("video/cap13_edit2.webm");
+  if (!std::filesystem::exists("/usr/bin/xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed";
+  const std::string dir = toonface::test::scratch_dir("replay_window");
+  write_frames(dir, 8);
+  const CommandResult r =
+      run("replay " + dir + " --side-by-side --avatar cartoon --report " + dir + "/r.json",
+          "xvfb-run -a -s '-screen 0 1280x720x24'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find(", window"), std::string::npos) << r.output;
+  nlohmann::json report = nlohmann::json::parse(std::ifstream(dir + "/r.json"));
+  EXPECT_EQ(report["frames"], 8);
 }

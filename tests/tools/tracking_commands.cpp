@@ -77,3 +77,17 @@ TEST(TrackingCommands, TrainOnMissingFolder) {
   std::string dir = toonface::test::scratch_dir("badtrain");
   expect_error(run("train-asm /nonexistent/faces -o " + dir + "/m.tfasm"), "does not exist");
 }
+
+TEST(TrackingCommands, WeightsVideoThatCannotBeOpened) {
+  std::string dir = toonface::test::scratch_dir("badweightsvideo");
+  std::ofstream(dir + "/fake.webm") << "not a video";
+  expect_error(run("eval-weights-video " + dir + "/missing.webm --rig builtin --report " + dir + "/r.json"),
+               "cannot open video");
+  expect_error(run("eval-weights-video " + dir + "/fake.webm --rig builtin --report " + dir + "/r.json"),
+               "video");
+}
+
+TEST(TrackingCommands, YaleWithoutTheYaleFolder) {
+  std::string dir = toonface::test::scratch_dir("noyale");
+  expect_error(run("eval-weights-yale --data " + dir + " --rig builtin --report " + dir + "/r.json"), "Yale");
+}

@@ -254,3 +254,35 @@ TEST(LiveLinkCsv, LayoutFlushAndErrors) {
   EXPECT_THROW(LiveLinkCsvWriter(dir + "/x.csv", 0.0), std::invalid_argument);
   std::filesystem::remove_all(dir);
 }
+
+TEST(ExpressionTracker, LostBeforeAnyFaceStaysNeutral) {
+  // A tracker that never saw the face: lost frames give neutral weights, no crash, no NaN.
+  const BlendshapeRig rig = test::toy_rig();
+  ExpressionTracker tracker(rig, exact_options());
+  for (int f = 0; f < 3; ++f) {
+    const ExpressionFrame lost = tracker.update_lost(f * 0.04);
+    EXPECT_FALSE(lost.tracked);
+    ASSERT_EQ(lost.weights.size(), tracker.solver().expression_count());
+    EXPECT_EQ(lost.weights.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_TRUE(lost.pose.rotation.allFinite());
+  }
+}
+
+TEST(Blink, ImageOpennessTellsAWinkTheLidPointsMissed) {
+  // The lid points of both eyes stay open (as the trackers place them on a wink), the image shows
+  // the left eye closed: with the openness the blink is asymmetric, without it it is not.
+  BlinkEstimator blink;
+  const PixelLandmarks open = eyes(0.3, 0.3);
+  blink.calibrate({open}, {}, {EyeOpenness{0.4, 0.4}});
+  const EyeOpenness wink{0.12, 0.38};
+  const BlinkWeights with = blink.estimate(eyes(0.27, 0.27), HeadPose{}, &wink);
+  const BlinkWeights without = blink.estimate(eyes(0.27, 0.27), HeadPose{});
+  EXPECT_GT(with.left - with.right, 0.5);
+  EXPECT_LT(std::abs(without.left - without.right), 1e-9);
+  EXPECT_LE(with.left, 1.0);
+  // Uncalibrated openness is ignored (the EAR alone decides).
+  BlinkEstimator plain;
+  plain.calibrate({open});
+  const BlinkWeights ignored = plain.estimate(eyes(0.27, 0.27), HeadPose{}, &wink);
+  EXPECT_LT(std::abs(ignored.left - ignored.right), 1e-9);
+}

@@ -67,6 +67,20 @@ void BM_TrackedFrame(benchmark::State& state) {
   }
   for (auto _ : state) benchmark::DoNotOptimize(fitter->fit_from(fx.frame, fx.previous));
 }
+// The ASM with every stage resampling its own frame, as in training (no frame reuse between the two
+// finest stages): what the reuse saves.
+void BM_TrackedFrameAsmExact(benchmark::State& state) {
+  ActiveShapeModel model = ActiveShapeModel::load(default_asm_model_path());
+  model.set_reuse_frames(false);
+  VideoFixture fx(model);
+  if (!fx.ok) {
+    state.SkipWithError("needs ../shared/data/video/headtrackr-capture5.mp4");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(model.fit_from(fx.frame, fx.previous));
+}
+BENCHMARK(BM_TrackedFrameAsmExact)->Name("BM_TrackedFrame/asm_exact")->Unit(benchmark::kMicrosecond);
+
 constexpr char kAsm[] = "asm";
 constexpr char kDlib[] = "dlib";
 BENCHMARK(BM_TrackedFrame<kAsm>)->Name("BM_TrackedFrame/asm")->Unit(benchmark::kMicrosecond);

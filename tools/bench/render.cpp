@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -88,7 +89,7 @@ double process_cpu_ms() {
 }
 
 // Weights and pose that change every frame (as from a tracker), so nothing is cached.
-void animate(int frame, Eigen::VectorXd& weights, HeadPose& pose, bool mouth) {
+void animate(int frame, Eigen::VectorXd& weights, RenderPose& pose, bool mouth) {
   for (Eigen::Index i = 0; i < weights.size(); ++i) weights[i] = 0.25 + 0.25 * std::sin(0.1 * frame + i);
   const int mouth_open = bench_rig().expressions.find("mouthOpen");
   if (mouth_open >= 0) weights[mouth_open] = mouth ? 0.6 + 0.2 * std::sin(0.2 * frame) : 0.0;
@@ -113,7 +114,7 @@ void BM_RenderFrame(benchmark::State& state) {
   options.outline = state.range(2) != 0;
   RigRenderer renderer(context(), bench_rig(), options);
   Eigen::VectorXd weights = Eigen::VectorXd::Zero(bench_rig().expressions.size());
-  HeadPose pose;
+  RenderPose pose;
   for (int i = 0; i < 10; ++i) {  // llvmpipe compiles shader variants on first use
     animate(i, weights, pose, state.range(3) != 0);
     renderer.render(weights, pose);
@@ -140,11 +141,48 @@ BENCHMARK(BM_RenderFrame)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Weights as a tracker gives them on a closed-mouth talking face: most shapes at 0, a few active
+// (blinks, smiles, brows), the mouth opening now and then. Arg: skip hidden parts.
+void BM_RenderTrackedLike(benchmark::State& state) {
+  RenderOptions options;
+  options.skip_hidden_parts = state.range(0) != 0;
+  RigRenderer renderer(context(), bench_rig(), options);
+  const int n = int(bench_rig().expressions.size());
+  Eigen::VectorXd weights = Eigen::VectorXd::Zero(n);
+  RenderPose pose;
+  RenderTimings sum;
+  long frames = 0, triangles = 0;
+  for (int i = 0; i < 10; ++i) renderer.render(weights, pose);
+  const double cpu0 = process_cpu_ms();
+  for (auto _ : state) {
+    weights.setZero();
+    for (int i = 0; i < n; i += 3) weights[i] = std::max(0.0, 0.4 * std::sin(0.1 * double(frames) + i));
+    const int mouth_open = bench_rig().expressions.find("mouthOpen");
+    if (mouth_open >= 0) weights[mouth_open] = frames % 100 < 20 ? 0.5 : 0.0;
+    pose.yaw = 0.3 * std::sin(0.05 * double(frames));
+    pose.pitch = 0.1 * std::sin(0.07 * double(frames));
+    cv::Mat image = renderer.render(weights, pose);
+    benchmark::DoNotOptimize(image.data);
+    const RenderTimings& t = renderer.last_timings();
+    sum.blend_ms += t.blend_ms, sum.draw_ms += t.draw_ms, sum.readback_ms += t.readback_ms;
+    triangles += t.triangles_drawn;
+    ++frames;
+  }
+  report(state, process_cpu_ms() - cpu0, sum, frames);
+  state.counters["triangles"] = double(triangles) / double(std::max(frames, 1L));
+}
+BENCHMARK(BM_RenderTrackedLike)
+    ->ArgName("skip")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // The full live frame: render + camera inset with 68 landmarks + two text lines.
 void BM_RenderFrameWithOverlay(benchmark::State& state) {
   RigRenderer renderer(context(), bench_rig());
   Eigen::VectorXd weights = Eigen::VectorXd::Zero(bench_rig().expressions.size());
-  HeadPose pose;
+  RenderPose pose;
   RenderOverlay overlay;
   overlay.camera = cv::Mat(300, 400, CV_8UC3, cv::Scalar(90, 120, 150));
   for (int i = 0; i < 68; ++i)
@@ -236,10 +274,10 @@ int write_previews(const std::string& dir) {
     options.width = 320;
     options.height = 240;
     RigRenderer renderer(context(), rig, options);
-    HeadPose turned;
+    RenderPose turned;
     turned.yaw = 0.5;
     turned.pitch = 0.1;
-    HeadPose tilted;
+    RenderPose tilted;
     tilted.yaw = -0.35;
     tilted.roll = 0.2;
     std::vector<cv::Mat> strip = {

@@ -2,6 +2,7 @@
 // heads sampled in a rig's identity space (ICT-FaceKit, or the built-in human family).
 #include "commands.h"
 #include "common.h"
+#include "head_models.h"
 
 #include <avatar/builtin.h>
 #include <avatar/mesh_io.h>
@@ -22,22 +23,9 @@ struct BuildPcaOptions {
   std::string output, from_rig, data, report, landmarks;
   double variance = 0.98;
   int n = 500, max_modes = 0;
+  bool direct = false;
   std::uint64_t seed = 1;
 };
-
-/// The rig whose identity space --from-rig samples.
-BlendshapeRig identity_rig(const std::string& which, const std::string& data_flag) {
-  if (which == "builtin") return builtin_human_rig();
-  if (which == "ict") {
-    std::optional<std::string> data = find_data_dir(data_flag);
-    const std::string folder = data ? *data + "/meshes/ict-facekit" : "";
-    if (!data || !std::filesystem::exists(folder + "/head_skin_shapes.bin"))
-      throw std::runtime_error("--from-rig ict: ICT-FaceKit not found (" +
-                               (data ? folder : std::string("no data folder")) + "); use --from-rig builtin");
-    return load_ict_pack(folder);
-  }
-  throw std::invalid_argument("--from-rig must be 'ict' or 'builtin', got '" + which + "'");
-}
 
 void run_build_pca(const BuildPcaOptions& o) {
   const auto start = std::chrono::steady_clock::now();
@@ -50,17 +38,39 @@ void run_build_pca(const BuildPcaOptions& o) {
   if (!o.from_rig.empty()) {
     if (o.n < 2) throw std::invalid_argument("--n must be at least 2, got " + std::to_string(o.n));
     BlendshapeRig rig = identity_rig(o.from_rig, o.data);
-    if (rig.identities.size() == 0) throw std::runtime_error("rig '" + rig.name + "' has no identity modes");
-    ProgressBar bar("sampling heads", o.n);
-    const Eigen::VectorXd none = Eigen::VectorXd::Zero(rig.expressions.size());
-    for (int i = 0; i < o.n; ++i) {
-      // a_k ~ N(0,1): both rigs' identity coefficients are standard normal.
-      heads.push_back(rig.evaluate(
-          builtin_identity_coefficients(o.seed + static_cast<std::uint64_t>(i), rig.identities.size()),
-          none));
-      bar.update(i + 1);
+    if (o.direct) {
+      // The rig's identity space itself (no sampling): its exact covariance.
+      PcaModel full = direct_head_model(rig, 1.0);
+      PcaModel model = direct_head_model(rig, o.variance);
+      if (o.max_modes > 0 && model.mode_count() > o.max_modes) {
+        model.modes = model.modes.leftCols(o.max_modes).eval();
+        model.variances = model.variances.head(o.max_modes).eval();
+      }
+      save_pca(model, o.output);
+      int for95 = 0;
+      while (for95 < full.mode_count() && full.kept_fraction(for95) < 0.95 * (1.0 - 1e-12)) ++for95;
+      std::printf(
+          "%s: exact model of the %s identity space (%d modes), %d vertices, %d modes keep %.2f%% of "
+          "the variance (95%% needs %d); %.1f s\n",
+          o.output.c_str(), rig.name.c_str(), rig.identities.size(), model.vertex_count(), model.mode_count(),
+          100.0 * model.kept_fraction(model.mode_count()), for95, seconds_since(start));
+      if (!o.report.empty()) {
+        nlohmann::json r;
+        r["heads"] = 0;
+        r["source"] = rig.name + " identity space (exact)";
+        r["vertices"] = model.vertex_count();
+        r["modes"] = model.mode_count();
+        r["kept_variance"] = model.kept_fraction(model.mode_count());
+        r["modes_for_95"] = for95;
+        std::vector<double> cumulative;
+        for (int k = 1; k <= full.mode_count(); ++k) cumulative.push_back(full.kept_fraction(k));
+        r["cumulative_variance"] = cumulative;
+        r["seconds"] = seconds_since(start);
+        write_report(r, o.report);
+      }
+      return;
     }
-    bar.finish();
+    heads = sample_heads(rig, o.n, o.seed, "sampling heads");
     triangles = rig.neutral.triangles;
     landmarks = rig.neutral.features;
     source = rig.name + " identity space, " + std::to_string(rig.identities.size()) + " modes";
@@ -133,6 +143,8 @@ void add_build_pca_command(CLI::App& app) {
   cmd->add_option("--max-modes", o->max_modes, "Keep at most this many modes (0 = no limit)");
   cmd->add_option("--from-rig", o->from_rig, "Sample heads from a rig's identity space: ict or builtin");
   cmd->add_option("--n", o->n, "With --from-rig: how many heads (default 500)");
+  cmd->add_flag("--direct", o->direct,
+                "With --from-rig: the exact model of the rig's identity space instead of sampling --n heads");
   cmd->add_option("--seed", o->seed, "With --from-rig: first random seed (default 1)");
   cmd->add_option("--landmarks", o->landmarks, "With head files: landmark vertex file stored in the model");
   cmd->add_option("--data", o->data, "Data folder (default: $TOONFACE_DATA, then ../shared/data)");

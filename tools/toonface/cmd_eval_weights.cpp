@@ -10,10 +10,14 @@
 #include <avatar/builtin.h>
 #include <avatar/rig.h>
 #include <tracking/expression_tracker.h>
+#include <tracking/eye_openness.h>
 #include <tracking/face_detector.h>
+#include <tracking/filter_metrics.h>
 #include <tracking/landmark_tracker.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <time.h>
 
@@ -57,6 +61,28 @@ BlendshapeRig load_rig(const std::string& which, const std::string& data_flag) {
         "--rig ict needs ../shared/data/meshes/ict-facekit (or --data / $TOONFACE_DATA); "
         "use --rig builtin without data");
   return load_ict_pack(*data + "/meshes/ict-facekit");
+}
+
+// One eye's patch, enlarged, with the tracker's six eye points (red: lids, green: corners).
+cv::Mat eye_crop(const cv::Mat& image, const Landmarks& landmarks, bool left_eye) {
+  constexpr int kZoom = 3;
+  cv::Matx23f to_image;
+  const cv::Mat patch = eye_patch(image, landmarks, left_eye, 32, &to_image);
+  cv::Mat big, colour;
+  cv::resize(patch, big, cv::Size(), kZoom, kZoom, cv::INTER_NEAREST);
+  cv::cvtColor(big, colour, cv::COLOR_GRAY2BGR);
+  cv::Matx23f to_patch;
+  cv::invertAffineTransform(to_image, to_patch);
+  const int o = left_eye ? 42 : 36;
+  for (int k = 0; k < 6; ++k) {
+    const cv::Point2f p(landmarks(o + k, 0), landmarks(o + k, 1));
+    const cv::Point2f q(to_patch(0, 0) * p.x + to_patch(0, 1) * p.y + to_patch(0, 2),
+                        to_patch(1, 0) * p.x + to_patch(1, 1) * p.y + to_patch(1, 2));
+    cv::circle(colour, (q + cv::Point2f(0.5f, 0.5f)) * kZoom, 2,
+               k == 0 || k == 3 ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), cv::FILLED);
+  }
+  cv::rectangle(colour, cv::Rect(0, 0, colour.cols, colour.rows), cv::Scalar(255, 255, 255));
+  return colour;
 }
 
 }  // namespace
@@ -222,8 +248,9 @@ void add_eval_weights_command(CLI::App& app) {
   // issue 4: per subject, calibrate on `normal`, then happy must smile more, surprised must open the
   // jaw or raise the inner brows more, and wink must show a left/right blink asymmetry.
   struct YaleArgs {
-    std::string tracker = "asm", rig = "ict", report, data, model;
+    std::string tracker = "asm", rig = "ict", report, data, model, eye_crops;
     double wink_asymmetry = 0.3;
+    bool eye_openness = true;
     BlinkOptions blink;
   };
   auto yale = std::make_shared<YaleArgs>();
@@ -240,6 +267,10 @@ void add_eval_weights_command(CLI::App& app) {
                    "left/right blink differences below this are averaged (0: eyes independent)");
   ycmd->add_option("--blink-blend-band", yale->blink.blend_band,
                    "width of the blend above the symmetric band");
+  ycmd->add_option("--eye-openness", yale->eye_openness,
+                   "blinks also from the eye openness seen in the image (default true; false: EAR only)");
+  ycmd->add_option("--eye-crops", yale->eye_crops,
+                   "write a PNG of the eye patches (normal and wink, both eyes) with the tracked eye points");
   ycmd->add_option("--wink-asymmetry", yale->wink_asymmetry,
                    "|eyeBlink_L - eyeBlink_R| that counts as a wink");
   ycmd->callback([yale] {
@@ -250,6 +281,9 @@ void add_eval_weights_command(CLI::App& app) {
     const BlendshapeRig rig = load_rig(yale->rig, yale->data);
     std::unique_ptr<LandmarkFitter> fitter = make_landmark_fitter(yale->tracker, yale->model);
     std::unique_ptr<FaceDetector> detector = make_face_detector("dlib");
+    std::vector<cv::Mat> crop_rows;  // --eye-crops: per subject, normal and wink, both eyes
+    cv::Mat last_image;
+    Landmarks last_landmarks;
     auto landmarks_of = [&](const std::string& path) -> std::optional<PixelLandmarks> {
       const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
       if (image.empty()) return std::nullopt;
@@ -257,7 +291,16 @@ void add_eval_weights_command(CLI::App& app) {
       if (boxes.empty()) return std::nullopt;
       const FitResult fit = fitter->fit(image, boxes.front());
       if (fit.quality < fitter->lost_quality()) return std::nullopt;
+      last_image = image;
+      last_landmarks = fit.landmarks;
       return PixelLandmarks(fit.landmarks.cast<double>());
+    };
+    auto openness_of = [](const cv::Mat& image, const Landmarks& u, const EyeTemplates& t) {
+      const EyeOpenness similar = t.measure(image, u);
+      return nlohmann::json{{"dark_run_left", eye_openness(image, u, true)},
+                            {"dark_run_right", eye_openness(image, u, false)},
+                            {"template_left", similar.left},
+                            {"template_right", similar.right}};
     };
     ExpressionTrackerOptions options;
     options.solver.camera = Camera::webcam(320, 243);
@@ -271,6 +314,8 @@ void add_eval_weights_command(CLI::App& app) {
       char name[32];
       std::snprintf(name, sizeof name, "subject%02d", id);
       const auto normal = landmarks_of(folder + "/" + name + ".normal.png");
+      const cv::Mat normal_image = last_image;
+      const Landmarks normal_landmarks = last_landmarks;
       nlohmann::json entry = {{"subject", name}};
       if (!normal) {
         entry["error"] = "no face found in normal";
@@ -278,9 +323,17 @@ void add_eval_weights_command(CLI::App& app) {
         continue;
       }
       ExpressionTracker tracker(rig, options);
-      tracker.calibrate({*normal});
+      // Eye openness: each eye's similarity to its open template from `normal` (1 on `normal` itself).
+      EyeTemplates templates;
+      templates.calibrate(normal_image, normal_landmarks);
+      if (yale->eye_openness)
+        tracker.calibrate({*normal}, {templates.measure(normal_image, normal_landmarks)});
+      else
+        tracker.calibrate({*normal});
+      // The weights of the last photo landmarks_of() fitted.
       auto weights_of = [&](const PixelLandmarks& u) {
-        const ExpressionFrame f = tracker.update(u, 0.0);
+        const EyeOpenness eyes = templates.measure(last_image, last_landmarks);
+        const ExpressionFrame f = tracker.update(u, 0.0, yale->eye_openness ? &eyes : nullptr);
         auto w = [&](const char* n) {
           const int k = tracker.solver().find(n);
           return k >= 0 ? f.weights[k] : 0.0;
@@ -291,8 +344,9 @@ void add_eval_weights_command(CLI::App& app) {
                               {"eyeBlink_L", w("eyeBlink_L")},
                               {"eyeBlink_R", w("eyeBlink_R")}};
       };
-      const nlohmann::json base = weights_of(*normal);
+      const nlohmann::json base = weights_of(*normal);  // last_* are still the normal photo's
       entry["normal"] = base;
+      entry["normal_openness"] = openness_of(normal_image, normal_landmarks, templates);
       if (const auto u = landmarks_of(folder + "/" + name + ".happy.png")) {
         const nlohmann::json h = weights_of(*u);
         const bool ok = h["mouthSmile"].get<double>() > base["mouthSmile"].get<double>();
@@ -310,11 +364,23 @@ void add_eval_weights_command(CLI::App& app) {
         ++surprised_n;
         surprised_ok += ok;
       }
-      if (const auto u = landmarks_of(folder + "/" + name + ".wink.png")) {
+      const auto wink = landmarks_of(folder + "/" + name + ".wink.png");
+      if (!yale->eye_crops.empty() && wink) {
+        std::vector<cv::Mat> tiles;
+        for (int which = 0; which < 2; ++which)
+          for (bool left : {false, true})
+            tiles.push_back(
+                eye_crop(which ? last_image : normal_image, which ? last_landmarks : normal_landmarks, left));
+        cv::Mat row;
+        cv::hconcat(tiles, row);
+        crop_rows.push_back(row);
+      }
+      if (const auto& u = wink) {
         const nlohmann::json h = weights_of(*u);
         const bool ok =
             std::abs(h["eyeBlink_L"].get<double>() - h["eyeBlink_R"].get<double>()) >= yale->wink_asymmetry;
         entry["wink"] = h;
+        entry["wink_openness"] = openness_of(last_image, last_landmarks, templates);
         entry["wink_ok"] = ok;
         wink_left += h["eyeBlink_L"].get<double>() > h["eyeBlink_R"].get<double>();
         const double hi = std::max(h["eyeBlink_L"].get<double>(), h["eyeBlink_R"].get<double>());
@@ -339,11 +405,156 @@ void add_eval_weights_command(CLI::App& app) {
         {"subjects_measured", {{"happy", happy_n}, {"surprised", surprised_n}, {"wink", wink_n}}},
         {"wink_asymmetry", yale->wink_asymmetry},
         {"blink_symmetric_band", yale->blink.symmetric_band},
+        {"eye_openness", yale->eye_openness},
         {"subjects", subjects}};
     write_report(report, yale->report);
+    if (!yale->eye_crops.empty() && !crop_rows.empty()) {
+      cv::Mat mosaic;
+      cv::vconcat(crop_rows, mosaic);
+      if (!cv::imwrite(yale->eye_crops, mosaic))
+        throw std::runtime_error("cannot write '" + yale->eye_crops + "'");
+    }
     std::printf("happy_smile_rate %.2f (%d)  surprised_rate %.2f (%d)  wink_rate %.2f (%d)\n",
                 rate(happy_ok, happy_n), happy_n, rate(surprised_ok, surprised_n), surprised_n,
                 rate(wink_ok, wink_n), wink_n);
+  });
+
+  // toonface eval-weights-video VIDEO --report R.json: the weights of a real clip solved twice from the
+  // same tracked landmarks, raw and through the One Euro weights filter; reports how much the filter
+  // cuts the weights' jitter and how many frames it delays them (issue 4: on franck.webm it must halve
+  // the jitter at <= 1 frame of added lag).
+  struct VideoArgs {
+    std::string video, tracker = "asm", rig = "ict", report, data, model;
+    OneEuroParams filter = default_weights_filter();
+    int calibration = 25;
+    long max_frames = 0;
+  };
+  auto vargs = std::make_shared<VideoArgs>();
+  CLI::App* vcmd = app.add_subcommand("eval-weights-video",
+                                      "Measure the jitter and lag of the One Euro weights filter on a video");
+  vcmd->add_option("video", vargs->video, "video file")->required();
+  vcmd->add_option("--tracker", vargs->tracker, "landmark tracker: asm or dlib")
+      ->check(CLI::IsMember({"asm", "dlib"}));
+  vcmd->add_option("--rig", vargs->rig, "ict or builtin")->check(CLI::IsMember({"ict", "builtin"}));
+  vcmd->add_option("--model", vargs->model, "tracker model file (default: the tracker's own)");
+  vcmd->add_option("--report", vargs->report, "JSON report to write")->required();
+  vcmd->add_option("--data", vargs->data, "data folder (default $TOONFACE_DATA or ../shared/data)");
+  vcmd->add_option("--min-cutoff", vargs->filter.min_cutoff, "One Euro cutoff at rest (Hz)")
+      ->check(CLI::PositiveNumber);
+  vcmd->add_option("--beta", vargs->filter.beta, "One Euro cutoff increase per unit of speed")
+      ->check(CLI::NonNegativeNumber);
+  vcmd->add_option("--d-cutoff", vargs->filter.d_cutoff, "One Euro cutoff of the speed estimate (Hz)")
+      ->check(CLI::PositiveNumber);
+  vcmd->add_option("--calibration-frames", vargs->calibration, "frames calibrated on at the start (skipped)")
+      ->check(CLI::NonNegativeNumber);
+  vcmd->add_option("--max-frames", vargs->max_frames, "stop after this many frames (0: all)");
+  vcmd->callback([vargs] {
+    cv::VideoCapture video;
+    if (std::filesystem::is_regular_file(vargs->video)) video.open(vargs->video);
+    if (!video.isOpened()) throw std::runtime_error("cannot open video '" + vargs->video + "'");
+    double fps = video.get(cv::CAP_PROP_FPS);
+    if (!(fps > 1 && fps < 1000)) fps = 25.0;
+    const BlendshapeRig rig = load_rig(vargs->rig, vargs->data);
+    LandmarkTracker landmarks(make_landmark_fitter(vargs->tracker, vargs->model), make_face_detector("dlib"));
+    ExpressionTrackerOptions options;
+    options.solver.camera = Camera::webcam(static_cast<int>(video.get(cv::CAP_PROP_FRAME_WIDTH)),
+                                           static_cast<int>(video.get(cv::CAP_PROP_FRAME_HEIGHT)));
+    options.calibration_frames = vargs->calibration;
+    options.ear_blink = true;
+    ExpressionTracker raw(rig, options);
+    options.weights_filter = vargs->filter;
+    ExpressionTracker filtered(rig, options);
+    std::vector<int> main_index;
+    for (const auto& name : kMainExpressions)
+      if (int k = raw.solver().find(name); k >= 0) main_index.push_back(k);
+    // Rows of the main weights per frame, raw and filtered; lost frames end a run of frames (the
+    // metrics are taken over the longest tracked run).
+    std::vector<Eigen::VectorXd> raw_rows, filtered_rows;
+    std::vector<Eigen::VectorXd> best_raw, best_filtered;
+    auto end_run = [&] {
+      if (raw_rows.size() > best_raw.size()) {
+        best_raw = raw_rows;
+        best_filtered = filtered_rows;
+      }
+      raw_rows.clear();
+      filtered_rows.clear();
+    };
+    auto main_of = [&](const Eigen::VectorXd& w) {
+      Eigen::VectorXd m(static_cast<Eigen::Index>(main_index.size()));
+      for (std::size_t i = 0; i < main_index.size(); ++i) m[static_cast<Eigen::Index>(i)] = w[main_index[i]];
+      return m;
+    };
+    long frames = 0, tracked = 0;
+    cv::Mat frame;
+    ProgressBar bar("eval-weights-video", static_cast<long>(video.get(cv::CAP_PROP_FRAME_COUNT)));
+    while (video.read(frame) && !frame.empty()) {
+      const double time_s = static_cast<double>(frames) / fps;
+      const TrackedFrame t = landmarks.track(frame);
+      if (t.tracked) {
+        const PixelLandmarks u = t.landmarks.cast<double>();
+        const ExpressionFrame a = raw.update(u, time_s), b = filtered.update(u, time_s);
+        ++tracked;
+        if (!a.calibrating && raw.calibrated()) {
+          raw_rows.push_back(main_of(a.weights));
+          filtered_rows.push_back(main_of(b.weights));
+        }
+      } else {
+        raw.update_lost(time_s);
+        filtered.update_lost(time_s);
+        end_run();
+      }
+      bar.update(++frames);
+      if (vargs->max_frames > 0 && frames >= vargs->max_frames) break;
+    }
+    bar.finish();
+    end_run();
+    if (frames == 0) throw std::runtime_error("video '" + vargs->video + "' has no decodable frames");
+    if (best_raw.size() < 30)
+      throw std::runtime_error("video '" + vargs->video +
+                               "': fewer than 30 tracked frames after calibration");
+    auto matrix = [](const std::vector<Eigen::VectorXd>& rows) {
+      Eigen::MatrixXd m(static_cast<Eigen::Index>(rows.size()), rows.front().size());
+      for (std::size_t i = 0; i < rows.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+      return m;
+    };
+    const Eigen::MatrixXd r = matrix(best_raw), f = matrix(best_filtered);
+    const double jitter_raw = mean_abs_difference(r), jitter_filtered = mean_abs_difference(f);
+    const double hf_raw = high_pass_rms(r), hf_filtered = high_pass_rms(f);
+    const double lag = lag_frames(r, f);
+    // Steady stretches, found on the raw series (the same frames for both).
+    const std::vector<bool> steady = steady_frames(r);
+    const long steady_count = std::count(steady.begin(), steady.end(), true);
+    const double steady_raw = mean_abs_difference(r, steady),
+                 steady_filtered = mean_abs_difference(f, steady);
+    const nlohmann::json report = {{"video", vargs->video},
+                                   {"tracker", vargs->tracker},
+                                   {"rig", vargs->rig},
+                                   {"frames", frames},
+                                   {"frames_tracked", tracked},
+                                   {"frames_measured", static_cast<long>(r.rows())},
+                                   {"fps", fps},
+                                   {"min_cutoff", vargs->filter.min_cutoff},
+                                   {"beta", vargs->filter.beta},
+                                   {"d_cutoff", vargs->filter.d_cutoff},
+                                   {"weights_jitter_raw", jitter_raw},
+                                   {"weights_jitter_filtered", jitter_filtered},
+                                   {"jitter_ratio", jitter_filtered / std::max(jitter_raw, 1e-12)},
+                                   {"weights_hf_jitter_raw", hf_raw},
+                                   {"weights_hf_jitter_filtered", hf_filtered},
+                                   {"hf_jitter_ratio", hf_filtered / std::max(hf_raw, 1e-12)},
+                                   {"steady_frames", steady_count},
+                                   {"weights_jitter_steady_raw", steady_raw},
+                                   {"weights_jitter_steady_filtered", steady_filtered},
+                                   {"steady_jitter_ratio", steady_filtered / std::max(steady_raw, 1e-12)},
+                                   {"lag_frames", lag}};
+    write_report(report, vargs->report);
+    std::printf(
+        "eval-weights-video %s: %ld frames (%ld measured)  jitter raw %.4f filtered %.4f (x%.2f)  high-pass "
+        "%.4f -> %.4f (x%.2f)  steady (%ld frames) %.4f -> %.4f (x%.2f)  lag %.2f frames\n",
+        vargs->tracker.c_str(), frames, static_cast<long>(r.rows()), jitter_raw, jitter_filtered,
+        jitter_filtered / std::max(jitter_raw, 1e-12), hf_raw, hf_filtered,
+        hf_filtered / std::max(hf_raw, 1e-12), steady_count, steady_raw, steady_filtered,
+        steady_filtered / std::max(steady_raw, 1e-12), lag);
   });
 }
 

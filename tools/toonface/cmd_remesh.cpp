@@ -41,6 +41,7 @@ void write_remesh_picture(const Mesh& source, const Mesh& grbf, const Mesh& resu
 
 std::vector<int> landmarks_for(const LoadedMesh& m, const std::string& flag, const std::string& which) {
   if (!flag.empty()) return read_landmarks(flag);
+  if (!m.mesh.features.empty()) return m.mesh.features;  // a built-in head knows its landmarks
   if (auto known = known_landmarks(m.mesh, m.path, annotations_folder())) return *known;
   throw std::runtime_error("no landmarks for the " + which + " mesh '" + m.path +
                            "': the project has no annotation of it (position hash " +
@@ -72,7 +73,7 @@ void run_remesh(const RemeshArgs& args) {
   Mesh result_shell = submesh(r.result, shell);
   Mesh grbf_shell = submesh(r.grbf, shell);
   const double diag = bounding_box(target.mesh.positions).diagonal();
-  SurfaceDistance d = surface_distance(result_shell, target.mesh);
+  SurfaceDistance d = surface_distance(result_shell, r.target_shell);
   double feature_sq = 0;
   for (size_t k = 0; k < ls.size(); ++k)
     feature_sq += (r.result.positions.row(ls[k]) - target.mesh.positions.row(lt[k])).squaredNorm();
@@ -100,7 +101,7 @@ void run_remesh(const RemeshArgs& args) {
       {"seconds_command", seconds_since(start)}};
   if (!args.report.empty()) write_report(report, args.report);
   if (!args.picture.empty())
-    write_remesh_picture(submesh(source.mesh, shell), grbf_shell, result_shell, target.mesh, args.picture);
+    write_remesh_picture(submesh(source.mesh, shell), grbf_shell, result_shell, r.target_shell, args.picture);
   std::printf("remesh: %s -> %s: rms %.4f%% / %.4f%% of the diagonal, hausdorff %.3f%%, %.2f s\n",
               source.path.c_str(), args.output.c_str(), 100 * d.rms_a_to_b / diag, 100 * d.rms_b_to_a / diag,
               100 * d.hausdorff / diag, r.seconds_total);
@@ -112,7 +113,9 @@ void add_remesh_command(CLI::App& app) {
   auto args = std::make_shared<RemeshArgs>();
   CLI::App* cmd =
       app.add_subcommand("remesh", "Compatible remeshing: the source's connectivity, the target's shape");
-  cmd->add_option("source", args->source, "source mesh (OBJ/PLY, or a jeeliz/ICT folder)")->required();
+  cmd->add_option("source", args->source,
+                  "source mesh (OBJ/PLY, a jeeliz/ICT folder, builtin-cartoon or builtin-human)")
+      ->required();
   cmd->add_option("target", args->target, "target mesh")->required();
   cmd->add_option("-o,--output", args->output, "result mesh (.obj or .ply)")->required();
   cmd->add_option("--source-landmarks", args->source_landmarks,

@@ -15,5 +15,10 @@ void add_annotate_command(CLI::App& app);
 void add_devices_command(CLI::App& app);
 void add_eval_weights_command(CLI::App& app);
 void add_replay_command(CLI::App& app);
+void add_live_command(CLI::App& app);
+void add_eval_reconstruct_command(CLI::App& app);
+void add_build_avatar_command(CLI::App& app);
+void add_clone_command(CLI::App& app);
+void add_eval_clone_command(CLI::App& app);
 
 }  // namespace toonface::cli

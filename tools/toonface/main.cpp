@@ -18,6 +18,11 @@ int main(int argc, char** argv) {
   toonface::cli::add_devices_command(app);
   toonface::cli::add_eval_weights_command(app);
   toonface::cli::add_replay_command(app);
+  toonface::cli::add_live_command(app);
+  toonface::cli::add_eval_reconstruct_command(app);
+  toonface::cli::add_build_avatar_command(app);
+  toonface::cli::add_clone_command(app);
+  toonface::cli::add_eval_clone_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

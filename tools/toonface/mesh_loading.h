@@ -1,6 +1,7 @@
 #pragma once
-// Loading a mesh argument of a command: an OBJ/PLY file, or a folder holding a jeeliz-style set
-// (base.obj) or the ICT-FaceKit pack (head_skin.obj).
+// Loading a mesh argument of a command: an OBJ/PLY file, a folder holding a jeeliz-style set
+// (base.obj) or the ICT-FaceKit pack (head_skin.obj), or a built-in head (`builtin-human`,
+// `builtin-cartoon`, with their 68 landmarks in mesh.features), so commands run without ../shared.
 #include <avatar/mesh.h>
 #include <avatar/rig.h>
 

@@ -31,19 +31,27 @@ StageFrame stage_frame(const PointDistributionModel& pdm, const AsmStage& stage)
   return f;
 }
 
-Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage,
-                             const StageFrame& frame, const cv::Mat& image, bool mirrored,
-                             const Landmarks& shape, OrientationIntegral& work, float* out) {
-  Similarity pose = align_similarity(pdm.mean, shape);  // model -> image
-  Similarity to_frame{frame.scale, 0.f, frame.cx, frame.cy};
-  Similarity m = to_frame.after(pose.inverse());  // image -> frame
+Similarity image_to_frame(const StageFrame& frame, const Similarity& pose) {
+  return Similarity{frame.scale, 0.f, frame.cx, frame.cy}.after(pose.inverse());
+}
+
+void build_frame(const cv::Mat& image, bool mirrored, const Similarity& m, cv::Size size,
+                 OrientationIntegral& work) {
   cv::Matx23f a(m.a, -m.b, m.tx, m.b, m.a, m.ty);
   if (mirrored) {
     // The sample's image is the flip x -> W-1-x of `image`: compose the warp with that flip.
     float w1 = static_cast<float>(image.cols - 1);
     a = cv::Matx23f(-a(0, 0), a(0, 1), a(0, 0) * w1 + a(0, 2), -a(1, 0), a(1, 1), a(1, 0) * w1 + a(1, 2));
   }
-  work.build(image, a, frame.size);
+  work.build(image, a, size);
+}
+
+Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage,
+                             const StageFrame& frame, const cv::Mat& image, bool mirrored,
+                             const Landmarks& shape, OrientationIntegral& work, float* out) {
+  Similarity pose = align_similarity(pdm.mean, shape);  // model -> image
+  Similarity m = image_to_frame(frame, pose);
+  build_frame(image, mirrored, m, frame.size, work);
   work.describe(m.apply(shape), stage.cell, stage.grid, out);
   return pose;
 }
@@ -107,11 +115,30 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
   FitResult result;
   const int n = static_cast<int>(stages_.size());
   first_stage = std::clamp(first_stage, 0, n - 1);
+  // The frame `work` holds: its image -> frame map and resolution (frame_iod); -1 = none yet.
+  Similarity built;
+  float built_iod = -1.f;
   for (int s = first_stage; s < n; ++s) {
     const AsmStage& st = stages_[s];
     phi.resize(st.descriptor_size());
-    Similarity pose = detail::stage_descriptors(pdm_, st, detail::stage_frame(pdm_, st), image, mirrored,
-                                                shape, work, phi.data());
+    const detail::StageFrame frame = detail::stage_frame(pdm_, st);
+    const Similarity pose = align_similarity(pdm_.mean, shape);  // model -> image
+    const Similarity m = detail::image_to_frame(frame, pose);
+    // A stage at the resolution of the previous one reuses its resampled frame when the shape has
+    // moved little since (under 2% in scale, 0.02 rad): the cells are scaled to match, and the
+    // orientation bins (45 degrees wide) barely notice the small rotation. Saves a warp and an
+    // integral image per frame.
+    bool reuse = false;
+    if (reuse_frames_ && built_iod == st.frame_iod) {
+      const Similarity d = built.after(m.inverse());  // exact frame -> built frame
+      reuse = std::abs(d.scale() - 1.f) < 0.02f && std::abs(std::atan2(d.b, d.a)) < 0.02f;
+    }
+    if (!reuse) {
+      detail::build_frame(image, mirrored, m, frame.size, work);
+      built = m;
+      built_iod = st.frame_iod;
+    }
+    work.describe(built.apply(shape), st.cell * built.scale() / m.scale(), st.grid, phi.data());
     Eigen::Map<const Eigen::VectorXf> f(phi.data(), st.descriptor_size());
     Eigen::VectorXf centred = f - st.feature_mean;
     if (s == n - 1) {

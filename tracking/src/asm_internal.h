@@ -15,6 +15,13 @@ struct StageFrame {
 
 StageFrame stage_frame(const PointDistributionModel& pdm, const AsmStage& stage);
 
+/// \brief The map from image pixels to the stage frame of a shape whose model-to-image pose is \p pose.
+Similarity image_to_frame(const StageFrame& frame, const Similarity& pose);
+
+/// \brief Resamples \p image (or its mirror image) by \p image_to_frame into \p work.
+void build_frame(const cv::Mat& image, bool mirrored, const Similarity& image_to_frame, cv::Size size,
+                 OrientationIntegral& work);
+
 /// \brief Describes the landmarks of \p shape (in \p image's pixels; with \p mirrored, in the pixels
 /// of the horizontally flipped image) for \p stage into \p out. Returns the model-to-image pose.
 Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage,

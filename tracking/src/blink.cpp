@@ -21,8 +21,8 @@ double BlinkEstimator::corrected_ear(const PixelLandmarks& u, const HeadPose& po
   return eye_aspect_ratio(u, left_eye) * cy / cp;
 }
 
-void BlinkEstimator::calibrate(const std::vector<PixelLandmarks>& frames,
-                               const std::vector<HeadPose>& poses) {
+void BlinkEstimator::calibrate(const std::vector<PixelLandmarks>& frames, const std::vector<HeadPose>& poses,
+                               const std::vector<EyeOpenness>& openness) {
   if (frames.empty()) throw std::invalid_argument("blink calibration: no frames");
   std::vector<double> left, right;
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -36,12 +36,30 @@ void BlinkEstimator::calibrate(const std::vector<PixelLandmarks>& frames,
   };
   open_left_ = std::max(median(left), 1e-3);
   open_right_ = std::max(median(right), 1e-3);
+  open_image_ = {};
+  if (!openness.empty()) {
+    std::vector<double> l, r;
+    for (const EyeOpenness& o : openness) {
+      l.push_back(o.left);
+      r.push_back(o.right);
+    }
+    open_image_ = {median(l), median(r)};
+  }
 }
 
-BlinkWeights BlinkEstimator::estimate(const PixelLandmarks& u, const HeadPose& pose) const {
+BlinkWeights BlinkEstimator::estimate(const PixelLandmarks& u, const HeadPose& pose,
+                                      const EyeOpenness* openness) const {
   auto closure = [&](bool left_eye) {
     const double open = open_ear(left_eye), closed = options_.closed_fraction * open;
-    return std::clamp((open - corrected_ear(u, pose, left_eye)) / std::max(open - closed, 1e-9), 0.0, 1.0);
+    double c =
+        std::clamp((open - corrected_ear(u, pose, left_eye)) / std::max(open - closed, 1e-9), 0.0, 1.0);
+    const double open_image = left_eye ? open_image_.left : open_image_.right;
+    if (openness && open_image > 0) {
+      const double seen = left_eye ? openness->left : openness->right;
+      const double span = (1.0 - options_.closed_openness_fraction) * open_image;
+      c = std::max(c, std::clamp((open_image - seen) / std::max(span, 1e-9), 0.0, 1.0));
+    }
+    return c;
   };
   BlinkWeights b{closure(true), closure(false)};
   // Keep a wink, average small differences: mix = 0 (average) .. 1 (independent eyes).

@@ -19,10 +19,12 @@ ExpressionTracker::ExpressionTracker(const BlendshapeRig& rig, ExpressionTracker
 
 void ExpressionTracker::start_calibration() {
   pending_.clear();
+  pending_eyes_.clear();
   collecting_ = options_.calibration_frames > 0;
 }
 
-void ExpressionTracker::calibrate(const std::vector<PixelLandmarks>& frames) {
+void ExpressionTracker::calibrate(const std::vector<PixelLandmarks>& frames,
+                                  const std::vector<EyeOpenness>& eyes) {
   if (frames.empty()) throw std::invalid_argument("calibration: no frames");
   if (options_.fit_identity && solver_.identity_count() > 0) solver_.fit_identity(frames);
   // The weights a relaxed face still gets (tracker bias, identity the model cannot express) become
@@ -44,10 +46,11 @@ void ExpressionTracker::calibrate(const std::vector<PixelLandmarks>& frames) {
       offset_[k] = std::min(column[column.size() / 2], options_.max_neutral_offset);
     }
   }
-  blink_.calibrate(frames, poses);
+  blink_.calibrate(frames, poses, eyes.size() == frames.size() ? eyes : std::vector<EyeOpenness>{});
   calibrated_ = true;
   collecting_ = false;
   pending_.clear();
+  pending_eyes_.clear();
 }
 
 Eigen::VectorXd ExpressionTracker::apply_offset(const Eigen::VectorXd& raw) const {
@@ -55,7 +58,8 @@ Eigen::VectorXd ExpressionTracker::apply_offset(const Eigen::VectorXd& raw) cons
   return ((raw - offset_).array() / (1.0 - offset_.array())).cwiseMax(0.0).cwiseMin(1.0).matrix();
 }
 
-ExpressionFrame ExpressionTracker::update(const PixelLandmarks& landmarks, double time_s) {
+ExpressionFrame ExpressionTracker::update(const PixelLandmarks& landmarks, double time_s,
+                                          const EyeOpenness* eyes) {
   PixelLandmarks u = landmarks;
   if (landmark_filter_) {
     // Validate before filtering so a NaN never enters the filter state (solve() names the point).
@@ -71,7 +75,7 @@ ExpressionFrame ExpressionTracker::update(const PixelLandmarks& landmarks, doubl
   frame.tracked = true;
   frame.weights = apply_offset(warm_.weights);
   if (options_.ear_blink && blink_left_ >= 0 && blink_right_ >= 0) {
-    const BlinkWeights b = blink_.estimate(u, warm_.pose);
+    const BlinkWeights b = blink_.estimate(u, warm_.pose, eyes);
     frame.weights[blink_left_] = b.left;
     frame.weights[blink_right_] = b.right;
   }
@@ -81,8 +85,10 @@ ExpressionFrame ExpressionTracker::update(const PixelLandmarks& landmarks, doubl
   }
   if (collecting_) {
     pending_.push_back(landmarks);
+    if (eyes) pending_eyes_.push_back(*eyes);
     frame.calibrating = true;
-    if (static_cast<int>(pending_.size()) >= options_.calibration_frames) calibrate(std::vector(pending_));
+    if (static_cast<int>(pending_.size()) >= options_.calibration_frames)
+      calibrate(std::vector(pending_), std::vector(pending_eyes_));
   }
   lost_frames_ = 0;
   last_ = frame;

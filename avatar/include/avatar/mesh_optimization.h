@@ -27,6 +27,12 @@ struct OptimizationOptions {
   /// Target samples: the target's vertices plus this many area-weighted random points per vertex.
   double extra_samples_per_vertex = 0.5;
   unsigned seed = 1;
+  /// Sources with more vertices than this solve each step by conjugate gradients warm-started from the
+  /// current positions (inexact, but the energy still never rises) instead of a sparse Cholesky
+  /// factorization per step: measured on ICT -> boy (11k vertices) 1.9 s instead of 6.4 s, same rms.
+  int conjugate_gradient_above = 5000;
+  double cg_tolerance = 1e-6;
+  int cg_max_iterations = 200;
 };
 
 /// \brief What one iteration did.

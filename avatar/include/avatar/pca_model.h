@@ -37,6 +37,15 @@ struct PcaModel {
 /// coordinate is not finite, or kept_variance is outside (0, 1].
 PcaModel build_pca(const std::vector<Points>& heads, double kept_variance = 0.98, int max_modes = 0);
 
+/// \brief The exact model of a linear identity space: heads base + sum_k a_k deltas[k] with a_k ~ N(0, 1)
+/// (ICT-FaceKit's and the built-in family's identity modes) have covariance D D^T, D = [deltas]; its
+/// eigenvectors come from the small Gram matrix D^T D. No sampling, so it takes well under a second.
+/// Keeps modes as build_pca does; training_heads is 0.
+/// \throw std::invalid_argument if there are no deltas, their vertex counts differ from base, or
+/// kept_variance is outside (0, 1].
+PcaModel pca_from_identity_space(const Points& base, const std::vector<Points>& deltas,
+                                 double kept_variance = 1.0, int max_modes = 0);
+
 /// \brief mean + modes * coefficients (the first coefficients.size() modes). \pre size <= mode_count().
 Points reconstruct(const PcaModel& model, const Eigen::VectorXd& coefficients);
 

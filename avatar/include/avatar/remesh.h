@@ -26,6 +26,7 @@ struct RemeshResult {
   Mesh result;             ///< source connectivity (unwelded, UVs kept), target shape
   Mesh grbf;               ///< the G-RBF stage only, same connectivity
   std::vector<int> shell;  ///< source vertices on the shell (the welded component holding the features)
+  Mesh target_shell;       ///< the target's welded components holding its features (what was fitted)
   std::vector<OptimizationStep> steps;
   double seconds_geodesic = 0, seconds_grbf = 0, seconds_optimize = 0, seconds_total = 0;
 };

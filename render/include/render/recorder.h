@@ -95,7 +95,7 @@ class WeightsCsv {
   WeightsCsv(const std::string& path, const std::vector<std::string>& names);
   /// \throw std::invalid_argument if weights.size() != names.size(); std::runtime_error on a failed write.
   void write(long frame, double time_s, bool tracked, const Eigen::VectorXd& weights,
-             const HeadPose& pose = {});
+             const RenderPose& pose = {});
   void close();
   const std::string& path() const { return path_; }
 

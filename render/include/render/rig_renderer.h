@@ -24,15 +24,15 @@ namespace toonface {
 /// translation moves the head in camera space (x right, y up, z towards the viewer) in units of the
 /// neutral head's height (bounding box), so the same pose suits every rig. Zero pose = framed, facing the
 /// camera.
-struct HeadPose {
+struct RenderPose {
   double yaw = 0;
   double pitch = 0;
   double roll = 0;
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 };
 
-/// \brief R = Ry(yaw) * Rx(pitch) * Rz(roll) (see HeadPose).
-Eigen::Matrix3d rotation_matrix(const HeadPose& pose);
+/// \brief R = Ry(yaw) * Rx(pitch) * Rz(roll) (see RenderPose).
+Eigen::Matrix3d rotation_matrix(const RenderPose& pose);
 
 /// \brief How RigRenderer draws.
 struct RenderOptions {
@@ -42,6 +42,10 @@ struct RenderOptions {
   double field_of_view_deg = 25;        ///< vertical
   double margin = 1.08;                 ///< framing: the neutral head's box fills 1/margin of the view
   bool outline = true;
+  /// Skip parts hidden inside the head (teeth, tongue, eye interiors) while no weight reveals them.
+  /// Which parts each expression reveals is learnt at construction from ID renders (see
+  /// RigRenderer); false draws every triangle (for comparisons).
+  bool skip_hidden_parts = true;
   float outline_px = 2.0f;                      ///< ink line width at height 300 (scales with height)
   cv::Vec3f base_color{0.98f, 0.80f, 0.66f};    ///< RGB 0..1, for rigs without a texture
   Eigen::Vector3d light = {-0.45, 0.55, 0.70};  ///< direction towards the key light, camera space
@@ -56,16 +60,24 @@ struct RenderOverlay {
 
 /// \brief Milliseconds the last render() spent per step.
 struct RenderTimings {
-  double blend_ms = 0;     ///< CPU: blendshapes, normals, upload (0 when the weights did not change)
-  double draw_ms = 0;      ///< GL: issuing the draws
-  double readback_ms = 0;  ///< GL: finishing the frame, copying it out (llvmpipe draws here), inking it
-  double overlay_ms = 0;   ///< CPU: inset and text
+  double blend_ms = 0;      ///< CPU: blendshapes, normals, upload (0 when the weights did not change)
+  double draw_ms = 0;       ///< GL: issuing the draws
+  double readback_ms = 0;   ///< GL: finishing the frame, copying it out (llvmpipe draws here), inking it
+  double overlay_ms = 0;    ///< CPU: inset and text
+  int triangles_drawn = 0;  ///< triangles submitted (hidden parts skipped)
 };
 
 /// \brief Draws one BlendshapeRig, frame after frame, for weight vectors and head poses.
 ///
 /// Represents: the GPU copy of a rig (buffers, texture, shaders, an offscreen framebuffer) plus a CPU
 /// blender that applies the weights (sparse deltas) and recomputes normals across UV seams.
+/// Hidden parts: the rig's connected pieces (welded across seams) that no neutral view shows (the boy's
+/// teeth, gums, tongue: 56% of its triangles) are drawn only when the weights may reveal them. At
+/// construction ID renders of single expressions (weights 1/8 .. 1, five head poses) learn, per hidden
+/// piece, each revealing expression's largest weight that still hides it (t); a piece is drawn when
+/// sum(w / t) over its revealers reaches 0.7 (any w > 0 when t = 0), for weights outside [0, 1],
+/// poses beyond the probed ones (|yaw| > 0.7, |pitch| > 0.5 rad), and always for pieces no probe ever
+/// showed as long as another hidden piece is drawn.
 /// Requires: \p context outlives the renderer; every call comes from the thread that uses the context.
 /// Ensures: render() is deterministic (same input, same pixels) and returns a new CV_8UC3 image of
 /// options.width x options.height; with all weights 0 it draws the rig's neutral.
@@ -81,9 +93,9 @@ class RigRenderer {
 
   /// \brief Draws the rig for \p weights (one per rig expression, any real value) at \p pose.
   /// \throw std::invalid_argument if weights.size() != the rig's expression count or a weight is not finite.
-  cv::Mat render(const Eigen::VectorXd& weights, const HeadPose& pose = {});
+  cv::Mat render(const Eigen::VectorXd& weights, const RenderPose& pose = {});
   /// \brief As render(weights, pose), then draws \p overlay over it.
-  cv::Mat render(const Eigen::VectorXd& weights, const HeadPose& pose, const RenderOverlay& overlay);
+  cv::Mat render(const Eigen::VectorXd& weights, const RenderPose& pose, const RenderOverlay& overlay);
 
   /// \brief Sets identity coefficients for rigs with identity modes (a morphable model such as ICT).
   /// \throw std::invalid_argument if more coefficients than the rig has modes, or not finite.
@@ -92,6 +104,9 @@ class RigRenderer {
   const RenderOptions& options() const { return options_; }
   const std::string& rig_name() const { return rig_name_; }
   int expression_count() const { return static_cast<int>(shapes_.size()); }
+  /// \brief Connected pieces hidden at rest (drawn only when revealed), and all pieces.
+  int hidden_part_count() const { return static_cast<int>(hidden_.size()); }
+  int part_count() const { return part_first_.empty() ? 0 : static_cast<int>(part_first_.size()) - 1; }
   bool textured() const { return texture_ != 0; }
   const RenderTimings& last_timings() const { return timings_; }
 
@@ -106,6 +121,12 @@ class RigRenderer {
   void create_framebuffers();
   cv::Rect screen_box(const Eigen::Matrix4f& clip_from_model, int pad) const;
   void destroy_gl();
+  void find_parts();
+  void learn_hidden_parts();
+  std::vector<int> probe_visible(const Eigen::VectorXd& weights, const RenderPose& pose);
+  bool needs_part(size_t hidden, const Eigen::VectorXd& weights) const;
+  Eigen::Matrix4f model_view_matrix(const RenderPose& pose) const;
+  Eigen::Matrix4f projection_matrix() const;
 
   GlContext& context_;
   RenderOptions options_;
@@ -122,6 +143,15 @@ class RigRenderer {
   std::vector<int> weld_;           // vertex -> first vertex at the same position (UV seams)
   std::vector<float> normal_sums_;  // scratch, 3 per weld group representative
   Eigen::VectorXd last_weights_;
+  // Pieces: triangles are sorted by piece; piece k is triangles [part_first_[k], part_first_[k + 1]).
+  std::vector<int> part_first_;
+  struct HiddenPart {
+    int part;                                      // index into the pieces
+    std::vector<std::pair<int, float>> revealers;  // (expression, largest weight still hiding it)
+  };
+  std::vector<HiddenPart> hidden_;
+  std::vector<char> hidden_flag_;  // per piece: 1 if in hidden_
+  bool learn_pending_ = true;
   bool dirty_ = true;
   Eigen::Vector3f center_;             // the head's centre (neutral box), the rotation pivot
   Eigen::Vector3f box_min_, box_max_;  // box of the current positions (bounds the ink pass)
@@ -130,7 +160,7 @@ class RigRenderer {
 
   // GL side.
   unsigned vao_ = 0, dynamic_vbo_ = 0, uv_vbo_ = 0, ebo_ = 0, texture_ = 0;
-  unsigned toon_program_ = 0;
+  unsigned toon_program_ = 0, id_program_ = 0;
   unsigned fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;  // the offscreen target
   cv::Mat depth_;                                   // read-back depth (inside the head's box)
   RenderTimings timings_;

@@ -129,6 +129,10 @@ class ActiveShapeModel final : public LandmarkFitter {
   /// The first stage fit_from() runs (tracking skips the coarsest stages: it starts close).
   int tracking_first_stage() const { return tracking_first_stage_; }
   void set_tracking_first_stage(int stage) { tracking_first_stage_ = stage; }
+  /// Whether a stage at the previous stage's resolution reuses its resampled frame when the shape
+  /// moved little (faster; default on). Off = every stage resamples exactly as in training.
+  bool reuse_frames() const { return reuse_frames_; }
+  void set_reuse_frames(bool reuse) { reuse_frames_ = reuse; }
 
  private:
   /// The search on \p image (or its mirror image: training), optionally returning the last stage's
@@ -145,6 +149,7 @@ class ActiveShapeModel final : public LandmarkFitter {
   Eigen::VectorXf quality_weights_;
   float quality_bias_ = 0.f;
   int tracking_first_stage_ = 1;
+  bool reuse_frames_ = true;
 };
 
 /// \brief The default path of the committed model (tracking/models/asm68.tfasm in the source tree).

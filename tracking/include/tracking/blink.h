@@ -24,6 +24,15 @@ struct BlinkOptions {
   /// trackers close a winking eye only partly (Yale winks: differences of 0.05-0.3).
   double symmetric_band = 0.04;
   double blend_band = 0.08;
+  /// A closed eye's image openness as a fraction of the calibrated open one (the lash line left).
+  double closed_openness_fraction = 0.35;
+};
+
+/// \brief How open each eye looks in the image (see eye_openness.h): the dark iris height between the
+/// lids over the eye width. Measured outside (it needs the image), passed to BlinkEstimator.
+struct EyeOpenness {
+  double left = 0.0;   ///< the subject's left eye (points 42-47)
+  double right = 0.0;  ///< points 36-41
 };
 
 /// \brief Blink weights of both eyes, in [0, 1].
@@ -42,9 +51,14 @@ class BlinkEstimator {
   explicit BlinkEstimator(BlinkOptions options = {}) : options_(options) {}
   /// \brief Sets each eye's open EAR to its median over frames of a relaxed face with open eyes.
   /// \throw std::invalid_argument for no frames.
-  void calibrate(const std::vector<PixelLandmarks>& open_eye_frames, const std::vector<HeadPose>& poses = {});
-  /// \brief Blink weights for \p landmarks seen under \p pose (identity = frontal).
-  BlinkWeights estimate(const PixelLandmarks& landmarks, const HeadPose& pose = {}) const;
+  /// With \p openness (one per frame, or empty), also each eye's open image openness (its median).
+  void calibrate(const std::vector<PixelLandmarks>& open_eye_frames, const std::vector<HeadPose>& poses = {},
+                 const std::vector<EyeOpenness>& openness = {});
+  /// \brief Blink weights for \p landmarks seen under \p pose (identity = frontal). With \p openness
+  /// (and an openness calibration), each eye's closure is the larger of the EAR's and the image's:
+  /// the image sees a closed lid that the tracker's lid points did not follow.
+  BlinkWeights estimate(const PixelLandmarks& landmarks, const HeadPose& pose = {},
+                        const EyeOpenness* openness = nullptr) const;
   /// The pose-corrected EAR of one eye.
   double corrected_ear(const PixelLandmarks& landmarks, const HeadPose& pose, bool left_eye) const;
   double open_ear(bool left_eye) const { return left_eye ? open_left_ : open_right_; }
@@ -54,6 +68,7 @@ class BlinkEstimator {
   BlinkOptions options_;
   double open_left_ = options_.open_ear;
   double open_right_ = options_.open_ear;
+  EyeOpenness open_image_;  ///< calibrated open image openness (0 = not calibrated)
 };
 
 }  // namespace toonface

@@ -51,9 +51,11 @@ class ExpressionTracker {
   /// \throw std::invalid_argument as WeightsSolver, or for relax_frames < 1.
   ExpressionTracker(const BlendshapeRig& rig, ExpressionTrackerOptions options = {});
 
-  /// \brief Solves the next frame with landmarks at \p time_s seconds.
+  /// \brief Solves the next frame with landmarks at \p time_s seconds. \p eyes, when given, is the
+  /// eye openness measured in the frame (measure_eye_openness()): with ear_blink, a lid the landmarks
+  /// did not close still counts as closed (a wink).
   /// \throw std::invalid_argument for non-finite landmarks (naming the point).
-  ExpressionFrame update(const PixelLandmarks& landmarks, double time_s);
+  ExpressionFrame update(const PixelLandmarks& landmarks, double time_s, const EyeOpenness* eyes = nullptr);
   /// \brief The next frame when the tracker lost the face: the last pose, weights relaxing to 0.
   ExpressionFrame update_lost(double time_s);
 
@@ -61,7 +63,9 @@ class ExpressionTracker {
   void start_calibration();
   /// \brief Calibrates now from frames of a relaxed face: identity, neutral offset, open-eye EAR.
   /// \throw std::invalid_argument for no frames or non-finite landmarks.
-  void calibrate(const std::vector<PixelLandmarks>& neutral_frames);
+  /// \p eyes: the frames' eye openness (one per frame), or empty.
+  void calibrate(const std::vector<PixelLandmarks>& neutral_frames,
+                 const std::vector<EyeOpenness>& eyes = {});
   bool calibrated() const { return calibrated_; }
   /// \brief Uses known identity coefficients (see WeightsSolver::set_identity()).
   void set_identity(const Eigen::VectorXd& coefficients) { solver_.set_identity(coefficients); }
@@ -84,7 +88,8 @@ class ExpressionTracker {
   std::optional<OneEuroFilter> weights_filter_;
   WeightsSolution warm_;
   Eigen::VectorXd offset_;
-  std::vector<PixelLandmarks> pending_;  ///< frames collected for calibration
+  std::vector<PixelLandmarks> pending_;    ///< frames collected for calibration
+  std::vector<EyeOpenness> pending_eyes_;  ///< their eye openness, when every frame had one
   bool collecting_ = false;
   bool calibrated_ = false;
   ExpressionFrame last_;        ///< last output

@@ -14,6 +14,11 @@ struct OneEuroParams {
   double d_cutoff = 1.0;    ///< Hz: cutoff of the speed estimate
 };
 
+/// \brief The weights filter parameters measured on franck.webm (eval-weights-video; see
+/// docs/notes-weights.md): 0.39 x the raw solve's weight jitter on steady stretches at 0.78 frames of
+/// lag.
+inline OneEuroParams default_weights_filter() { return {0.5, 2.0, 1.0}; }
+
 /// \brief A One Euro filter over a fixed number of independent channels (landmark coordinates,
 /// blendshape weights).
 ///

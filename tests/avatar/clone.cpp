@@ -1,0 +1,163 @@
+#include <avatar/annotations.h>
+#include <avatar/clone.h>
+#include <avatar/mesh_io.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "test_data.h"
+#include "test_meshes.h"
+
+using namespace toonface;
+
+namespace {
+
+// m features spread by farthest-point sampling.
+std::vector<int> farthest_features(const Mesh& mesh, int m) {
+  std::vector<int> f = {0};
+  Eigen::VectorXd d = (mesh.positions.rowwise() - mesh.positions.row(0)).rowwise().norm();
+  while (static_cast<int>(f.size()) < m) {
+    int next;
+    d.maxCoeff(&next);
+    f.push_back(next);
+    d = d.cwiseMin((mesh.positions.rowwise() - mesh.positions.row(next)).rowwise().norm());
+  }
+  return f;
+}
+
+// A sphere "head" with three smooth expressions (bumps and a sideways shear around points).
+BlendshapeRig sphere_rig() {
+  BlendshapeRig rig;
+  rig.name = "sphere";
+  rig.neutral = test::icosphere(3);
+  rig.neutral.features = farthest_features(rig.neutral, 16);
+  const Eigen::Vector3d centres[3] = {{0, 0, 1}, {0.6, 0.6, 0.5}, {-0.7, 0.2, 0.7}};
+  const Eigen::Vector3d pushes[3] = {{0, 0, 0.15}, {0.1, -0.05, 0}, {0.02, 0.1, 0.05}};
+  const char* names[3] = {"jawOpen", "mouthSmile_L", "browDown_R"};
+  for (int e = 0; e < 3; ++e) {
+    Points d(rig.neutral.vertex_count(), 3);
+    for (int v = 0; v < rig.neutral.vertex_count(); ++v) {
+      const Eigen::Vector3d p = rig.neutral.positions.row(v);
+      d.row(v) = (std::exp(-6 * (p - centres[e].normalized()).squaredNorm()) * pushes[e]).transpose();
+    }
+    rig.expressions.names.push_back(names[e]);
+    rig.expressions.deltas.push_back(d);
+  }
+  return rig;
+}
+
+double relative_rms(const Points& a, const Points& b) { return (a - b).norm() / b.norm(); }
+
+}  // namespace
+
+TEST(Clone, OntoItsOwnNeutralGivesBackTheRig) {
+  const BlendshapeRig rig = sphere_rig();
+  for (CloneMethod method : {CloneMethod::grbf, CloneMethod::deformation_transfer, CloneMethod::naive}) {
+    CloneOptions options;
+    options.method = method;
+    const ClonedRig c = clone_rig(rig, rig.neutral, {}, options);
+    ASSERT_EQ(c.on_target.expressions.size(), 3) << to_string(method);
+    EXPECT_EQ(c.on_target.vertex_count(), rig.vertex_count());
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(c.on_target.expressions.names[i], rig.expressions.names[i]);
+      EXPECT_LT(relative_rms(c.on_target.expressions.deltas[i], rig.expressions.deltas[i]), 1e-3)
+          << to_string(method) << " " << rig.expressions.names[i];
+      EXPECT_LT(relative_rms(c.on_source.expressions.deltas[i], rig.expressions.deltas[i]), 1e-3)
+          << to_string(method) << " " << rig.expressions.names[i];
+    }
+  }
+}
+
+TEST(Clone, WeightsZeroGiveTheNeutral) {
+  const BlendshapeRig rig = sphere_rig();
+  Mesh target = test::icosphere(2);  // another connectivity
+  target.positions *= 1.5;
+  target.features = farthest_features(target, 16);
+  // Landmarks must correspond: take the target's closest vertices to the (scaled) source landmarks.
+  for (size_t k = 0; k < rig.neutral.features.size(); ++k) {
+    Eigen::Index best;
+    (target.positions.rowwise() - 1.5 * rig.neutral.positions.row(rig.neutral.features[k]))
+        .rowwise()
+        .squaredNorm()
+        .minCoeff(&best);
+    target.features[k] = static_cast<int>(best);
+  }
+  const ClonedRig c = clone_rig(rig, target);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(c.on_target.expressions.size());
+  EXPECT_EQ(c.on_target.evaluate(zero), target.positions);
+  EXPECT_EQ(c.on_source.evaluate(zero), c.on_source.neutral.positions);
+  // And a zero displacement clones to zero with every method.
+  ExpressionCloner cloner(rig.neutral, rig.neutral.features, target, target.features);
+  const Points none = Points::Zero(rig.vertex_count(), 3);
+  for (CloneMethod method : {CloneMethod::grbf, CloneMethod::deformation_transfer, CloneMethod::naive}) {
+    EXPECT_LT(cloner.clone(none, method).cwiseAbs().maxCoeff(), 1e-12) << to_string(method);
+    EXPECT_LT(cloner.transfer(cloner.clone(none, method)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Clone, GrbfFollowsASimilarityOfTheTarget) {
+  // On a rotated, doubled copy the G-RBF map is that similarity, so the expressions turn and double too.
+  const BlendshapeRig rig = sphere_rig();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix();
+  Mesh target = rig.neutral;
+  target.positions = (2.0 * target.positions * R.transpose()).rowwise() + Eigen::RowVector3d(0.3, -1, 2);
+  const ClonedRig c = clone_rig(rig, target);
+  for (int i = 0; i < rig.expressions.size(); ++i) {
+    const Points expected = 2.0 * rig.expressions.deltas[i] * R.transpose();
+    EXPECT_LT(relative_rms(c.on_source.expressions.deltas[i], expected), 1e-3) << rig.expressions.names[i];
+    EXPECT_LT(relative_rms(c.on_target.expressions.deltas[i], expected), 1e-3) << rig.expressions.names[i];
+  }
+  // The naive baseline only scales (by the face-size ratio, 2 here).
+  ExpressionCloner cloner(rig.neutral, rig.neutral.features, target, target.features);
+  EXPECT_NEAR(cloner.scale(), 2.0, 1e-9);
+}
+
+TEST(Clone, BadInputsGiveClearErrors) {
+  const BlendshapeRig rig = sphere_rig();
+  BlendshapeRig wrong = rig;
+  wrong.expressions.deltas[1] = Points::Zero(10, 3);
+  EXPECT_THROW(
+      {
+        try {
+          clone_rig(wrong, rig.neutral);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("mouthSmile_L"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+  BlendshapeRig empty = rig;
+  empty.expressions = {};
+  EXPECT_THROW(clone_rig(empty, rig.neutral), std::invalid_argument);
+  Mesh no_landmarks = rig.neutral;
+  no_landmarks.features.clear();
+  EXPECT_THROW(clone_rig(rig, no_landmarks), std::invalid_argument);
+  BlendshapeRig unlabelled = rig;
+  unlabelled.neutral.features.clear();
+  EXPECT_THROW(clone_rig(unlabelled, rig.neutral), std::invalid_argument);
+  Mesh fewer = rig.neutral;
+  fewer.features.resize(10);
+  EXPECT_THROW(clone_rig(rig, fewer), std::invalid_argument);
+  ExpressionCloner cloner(rig.neutral, rig.neutral.features, rig.neutral, rig.neutral.features);
+  EXPECT_THROW(cloner.clone(Points::Zero(5, 3), CloneMethod::grbf), std::invalid_argument);
+  EXPECT_THROW(cloner.transfer(Points::Zero(5, 3)), std::invalid_argument);
+  EXPECT_THROW(parse_clone_method("magic"), std::invalid_argument);
+}
+
+TEST(Clone, BoyOntoItselfGivesBackItsMorphs) {
+  TOONFACE_REQUIRE_DATA("meshes/jeeliz/boy/base.obj");
+  const std::string dir = test::data_file("meshes/jeeliz/boy");
+  BlendshapeRig boy = load_jeeliz_set(dir);
+  auto lm = known_landmarks(boy.neutral, dir + "/base.obj", test::source_file("avatar/annotations"));
+  ASSERT_TRUE(lm.has_value());
+  boy.neutral.features = *lm;
+  // Through the G-RBF stage only: the mesh optimization is being tuned (see docs/notes-clone.md).
+  CloneOptions options;
+  options.remesh.optimize = false;
+  const ClonedRig c = clone_rig(boy, boy.neutral, boy.texture, options);
+  ASSERT_EQ(c.on_target.expressions.size(), boy.expressions.size());
+  for (int i = 0; i < boy.expressions.size(); ++i)
+    EXPECT_LT(relative_rms(c.on_target.expressions.deltas[i], boy.expressions.deltas[i]), 1e-6)
+        << boy.expressions.names[i];
+}

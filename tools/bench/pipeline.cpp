@@ -1,0 +1,122 @@
+// The puppeteering pipeline per frame on a real 400x300 clip, as `toonface replay` runs it:
+// decode (VideoFileSource) + track (asm, dlib HOG detector) + solve (ICT-FaceKit) + render (jeeliz boy,
+// 400x300, text overlay; optionally side by side with the camera). Encoding is excluded (the issue's
+// >= 200 fps bar). Skips when ../shared/data is absent.
+//
+//   bench_pipeline [--benchmark_min_time=20]
+//
+// Counters: fps (wall, whole pipeline), per-stage ms per frame (mean), cpu_ms (process CPU per frame:
+// llvmpipe draws on its own threads).
+#include "../toonface/pipeline.h"
+#include "data_paths.h"
+
+#include <capture/video_file_source.h>
+#include <render/gl_context.h>
+#include <render/overlay.h>
+#include <render/rig_renderer.h>
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <ctime>
+#include <memory>
+#include <string>
+
+using namespace toonface;
+using namespace toonface::cli;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+double process_cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
+HeadlessGlContext& context() {
+  static HeadlessGlContext gl;
+  return gl;
+}
+
+// Args: clip (0 cap12_edit, 1 cap13_edit2), side by side.
+void BM_Pipeline(benchmark::State& state) {
+  const char* clips[] = {"video/cap12_edit.webm", "video/cap13_edit2.webm"};
+  const std::string clip = test::data_file(clips[state.range(0)]);
+  const std::string boy = test::data_file("meshes/jeeliz/boy");
+  if (clip.empty() || boy.empty()) {
+    state.SkipWithError("needs ../shared/data (video clips, meshes/jeeliz/boy); set TOONFACE_DATA");
+    return;
+  }
+  const bool side = state.range(1) != 0;
+  Avatar avatar;
+  avatar.rig = load_jeeliz_set(boy);
+  drive_jeeliz(avatar);
+  const BlendshapeRig face_rig = load_face_rig(test::data_dir());
+  RigRenderer renderer(context(), avatar.rig);
+  RenderOverlay overlay;
+  overlay.text = {"avatar: " + avatar.rig.name};
+
+  std::unique_ptr<VideoFileSource> source;
+  std::unique_ptr<Pipeline> pipeline;
+  auto restart = [&] {  // a fresh stream: tracker state and calibration start over, as in a replay
+    source = std::make_unique<VideoFileSource>(clip);
+    source->open();
+    pipeline = std::make_unique<Pipeline>(face_rig, avatar, "asm", source->info().size);
+  };
+  restart();
+  double decode = 0, track = 0, solve = 0, render = 0;
+  long frames = 0, tracked = 0;
+  double cpu = 0, wall = 0;
+  for (auto _ : state) {
+    const double cpu0 = process_cpu_ms();
+    const auto t0 = Clock::now();
+    auto t = Clock::now();
+    std::optional<Frame> frame = source->next();
+    if (!frame) {
+      state.PauseTiming();
+      restart();
+      state.ResumeTiming();
+      t = Clock::now();
+      frame = source->next();
+    }
+    decode += ms_since(t);
+    const PipelineFrame pf = pipeline->process(frame->image, frame->timestamp_s);
+    track += pf.track_ms;
+    solve += pf.solve_ms;
+    tracked += pf.tracked;
+    t = Clock::now();
+    cv::Mat avatar_image = renderer.render(pf.avatar_weights, pf.pose, overlay);
+    if (side) avatar_image = side_by_side(frame->image, pf.landmarks, avatar_image);
+    benchmark::DoNotOptimize(avatar_image.data);
+    render += ms_since(t);
+    wall += ms_since(t0);
+    cpu += process_cpu_ms() - cpu0;
+    ++frames;
+  }
+  const double n = double(std::max(frames, 1L));
+  state.counters["fps"] = 1000.0 * n / std::max(wall, 1e-9);
+  state.counters["decode_ms"] = decode / n;
+  state.counters["track_ms"] = track / n;
+  state.counters["solve_ms"] = solve / n;
+  state.counters["render_ms"] = render / n;
+  state.counters["cpu_ms"] = cpu / n;
+  state.counters["tracked"] = double(tracked) / n;
+  state.SetLabel(std::string(clips[state.range(0)]) + (side ? " side-by-side" : ""));
+}
+BENCHMARK(BM_Pipeline)
+    ->ArgNames({"clip", "side"})
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(10)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

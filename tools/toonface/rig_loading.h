@@ -1,0 +1,30 @@
+#pragma once
+// Rig and target arguments of the cloning commands: a named rig (ict, a jeeliz name, builtin-human,
+// builtin-cartoon), a folder (avatar, ICT pack, jeeliz set) or a mesh file, with its landmarks.
+#include <avatar/rig.h>
+
+#include <optional>
+#include <string>
+
+namespace toonface::cli {
+
+/// \brief Loads a rig argument and gives its neutral the 68 landmarks (ICT's own list, the avatar's,
+/// or the project's annotation of the mesh).
+/// \throw std::runtime_error if \p arg is none of the above or no landmarks are known for it.
+BlendshapeRig load_rig_argument(const std::string& arg, const std::optional<std::string>& data);
+
+/// A target of cloning: its mesh with landmarks in features, its texture, where it came from.
+struct CloneTarget {
+  Mesh mesh;
+  Image texture;
+  std::string path;
+  std::string name;
+};
+
+/// \brief Loads a target argument: an avatar folder, a jeeliz name or folder, an ICT folder, or a mesh
+/// file. Landmarks: \p landmarks_flag if given, else the avatar's or the project's annotation.
+/// \throw std::runtime_error if it cannot be read or has no landmarks (naming how to make them).
+CloneTarget load_clone_target(const std::string& arg, const std::optional<std::string>& data,
+                              const std::string& landmarks_flag = "");
+
+}  // namespace toonface::cli
