@@ -77,10 +77,9 @@ Avatar load_avatar(const std::string& which, const std::optional<std::string>& d
   } else if (is_avatar_folder(which)) {
     // An avatar folder (e.g. from `toonface clone`): jeeliz-named shapes use the jeeliz map.
     avatar.rig = toonface::load_avatar(which);
-    const bool jeeliz_names_used = std::any_of(avatar.rig.expressions.names.begin(), avatar.rig.expressions.names.end(),
-                                               [](const std::string& n) {
-                                                 return std::count(jeeliz_names().begin(), jeeliz_names().end(), n) > 0;
-                                               });
+    const bool jeeliz_names_used = std::any_of(
+        avatar.rig.expressions.names.begin(), avatar.rig.expressions.names.end(),
+        [](const std::string& n) { return std::count(jeeliz_names().begin(), jeeliz_names().end(), n) > 0; });
     if (jeeliz_names_used) {
       drive_jeeliz(avatar);
     } else {
@@ -117,8 +116,9 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--weights", args->weights, "weights CSV to write (Live Link Face layout)");
   cmd->add_flag("--side-by-side", args->side_by_side,
                 "record the camera frame (with landmarks) left of the avatar");
-  cmd->add_flag("--headless", args->headless,
-                "no window: render offscreen (EGL); without it a window shows the frames when a display exists");
+  cmd->add_flag(
+      "--headless", args->headless,
+      "no window: render offscreen (EGL); without it a window shows the frames when a display exists");
   cmd->add_option("--tracker", args->tracker, "landmark tracker: asm or dlib")
       ->check(CLI::IsMember({"asm", "dlib"}));
   cmd->add_option("--data", args->data, "data folder (default: $TOONFACE_DATA or ../shared/data)");
@@ -142,8 +142,8 @@ void add_replay_command(CLI::App& app) {
       const cv::Size avatar_size(400, 300);
       const cv::Size shown = args->side_by_side ? side_by_side_size(info.size, avatar_size) : avatar_size;
       try {
-        window = std::make_unique<GlWindow>(WindowOptions{shown.width, shown.height, "toonface replay: " +
-                                                                                         avatar.rig.name});
+        window = std::make_unique<GlWindow>(
+            WindowOptions{shown.width, shown.height, "toonface replay: " + avatar.rig.name});
         window->set_key_callback([w = window.get()](int key, int) {
           if (key == keys::escape || key == 'Q') w->close();
         });
@@ -153,8 +153,9 @@ void add_replay_command(CLI::App& app) {
     }
     const std::vector<std::string> text{"avatar: " + avatar.rig.name};
     std::unique_ptr<ReplayOutput> output_ptr =
-        window ? std::make_unique<ReplayOutput>(*window, avatar.rig, args->record, fps, args->side_by_side, text)
-               : std::make_unique<ReplayOutput>(avatar.rig, args->record, fps, args->side_by_side, text);
+        window
+            ? std::make_unique<ReplayOutput>(*window, avatar.rig, args->record, fps, args->side_by_side, text)
+            : std::make_unique<ReplayOutput>(avatar.rig, args->record, fps, args->side_by_side, text);
     ReplayOutput& output = *output_ptr;
     const BlendshapeRig face_rig = load_face_rig(data);
     std::printf("replay: %s (%dx%d, %.2f fps), tracker %s, solver rig %s, avatar %s, %s\n", info.name.c_str(),
@@ -238,12 +239,13 @@ void add_replay_command(CLI::App& app) {
       write_report(report, args->report);
     }
     std::printf(
-        "replay: %ld frames%s, %ld tracked (%.1f%%), %.1f fps (%.1f without encoding); ms median decode %.2f track %.2f solve %.2f "
+        "replay: %ld frames%s, %ld tracked (%.1f%%), %.1f fps (%.1f without encoding); ms median decode %.2f "
+        "track %.2f solve %.2f "
         "render %.2f encode %.2f%s%s\n",
         frames, interrupted ? " (interrupted)" : "", tracked, frames ? 100.0 * tracked / frames : 0.0,
-        pipeline_fps, no_encode_fps, percentile(ms_decode, 0.5), percentile(ms_track, 0.5), percentile(ms_solve, 0.5),
-        percentile(ms_render, 0.5), percentile(ms_encode, 0.5), args->record.empty() ? "" : " -> ",
-        args->record.c_str());
+        pipeline_fps, no_encode_fps, percentile(ms_decode, 0.5), percentile(ms_track, 0.5),
+        percentile(ms_solve, 0.5), percentile(ms_render, 0.5), percentile(ms_encode, 0.5),
+        args->record.empty() ? "" : " -> ", args->record.c_str());
   });
 }
 

@@ -1,10 +1,14 @@
 // The toonface binary: one subcommand per file, errors caught here and reported in one line.
 #include "commands.h"
 
+#include <opencv2/core/utils/logger.hpp>
+
 #include <cstdio>
 #include <exception>
 
 int main(int argc, char** argv) {
+  // OpenCV's own warnings (e.g. imread of a missing file) would come before our one-line error.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   CLI::App app{"toonface: a cartoon avatar that copies your face"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "toonface 0.1");

@@ -63,7 +63,8 @@ CloneTarget load_clone_target(const std::string& arg, const std::optional<std::s
   CloneTarget t;
   std::string where = named_folder(arg, data);
   if (where.empty()) where = arg;
-  if (!fs::exists(where)) throw std::runtime_error("target '" + arg + "' does not exist");
+  const bool builtin = arg == "builtin-human" || arg == "builtin-cartoon";  // they know their landmarks
+  if (!builtin && !fs::exists(where)) throw std::runtime_error("target '" + arg + "' does not exist");
   if (is_avatar_folder(where)) {
     BlendshapeRig rig = load_avatar(where);
     t.mesh = rig.neutral;
@@ -89,7 +90,7 @@ CloneTarget load_clone_target(const std::string& arg, const std::optional<std::s
     t.name = p.filename() == "base.obj" || p.filename() == "head_skin.obj"
                  ? p.parent_path().filename().string()
                  : p.stem().string();
-    t.mesh.features.clear();
+    if (!builtin) t.mesh.features.clear();
   }
   if (!landmarks_flag.empty()) t.mesh.features = read_landmarks(landmarks_flag);
   if (t.mesh.features.empty()) t.mesh.features = required_landmarks(t.mesh, t.path);
