@@ -1,6 +1,7 @@
 #include <avatar/aabb_tree.h>
 #include <avatar/clone.h>
 #include <avatar/mesh_io.h>
+#include <avatar/similarity.h>
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -26,23 +27,6 @@ double landmark_spread(const Points& positions, const std::vector<int>& features
   double sum = 0;
   for (int v : features) sum += (positions.row(v) - c).squaredNorm();
   return std::sqrt(sum / static_cast<double>(features.size()));
-}
-
-/// The similarity (s R, t) that best maps \p src onto \p dst (Umeyama), as a 4x4 matrix.
-Eigen::Matrix4d fit_similarity(const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst) {
-  const Eigen::RowVector3d ms = src.colwise().mean(), md = dst.colwise().mean();
-  const Eigen::MatrixX3d a = src.rowwise() - ms, b = dst.rowwise() - md;
-  const Eigen::Matrix3d cov = b.transpose() * a / static_cast<double>(src.rows());
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1;
-  const Eigen::Matrix3d R = svd.matrixU() * S * svd.matrixV().transpose();
-  const double var = a.squaredNorm() / static_cast<double>(src.rows());
-  const double s = var > 0 ? (svd.singularValues().asDiagonal() * S).trace() / var : 1.0;
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = s * R;
-  T.topRightCorner<3, 1>() = md.transpose() - s * R * ms.transpose();
-  return T;
 }
 
 /// The welded component holding \p feature, and the component of every vertex.
@@ -354,15 +338,10 @@ Points ExpressionCloner::transfer(const Points& cloned_delta) const {
     Eigen::MatrixX3d moved = f.anchor_rest;
     for (size_t i = 0; i < f.anchors.size(); ++i)
       moved.row(static_cast<Eigen::Index>(i)) += f.anchors[i].at(out).transpose();
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    if (f.anchors.size() >= 3) {
-      T = fit_similarity(f.anchor_rest, moved);
-    } else {
-      T.topRightCorner<3, 1>() = (moved.row(0) - f.anchor_rest.row(0)).transpose();
-    }
+    const Similarity T = fit_following(f.anchor_rest, moved);
     for (size_t i = 0; i < f.vertices.size(); ++i) {
       const Eigen::Vector3d p = f.rest.row(static_cast<Eigen::Index>(i)).transpose();
-      out.row(f.vertices[i]) = (T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>() - p).transpose();
+      out.row(f.vertices[i]) = (T.apply(p) - p).transpose();
     }
   }
   return out;

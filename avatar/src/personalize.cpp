@@ -8,30 +8,6 @@
 
 namespace toonface {
 
-Points Similarity::apply(const Points& points) const {
-  Points out = points * (scale * rotation).transpose();
-  out.rowwise() += translation.transpose();
-  return out;
-}
-
-Similarity fit_similarity(const Points& from, const Points& to) {
-  if (from.rows() != to.rows() || from.rows() < 3)
-    throw std::invalid_argument("similarity fit needs two equal sets of >= 3 points, got " +
-                                std::to_string(from.rows()) + " and " + std::to_string(to.rows()));
-  const Eigen::RowVector3d mf = from.colwise().mean(), mt = to.colwise().mean();
-  const Eigen::MatrixX3d a = from.rowwise() - mf, b = to.rowwise() - mt;
-  const Eigen::Matrix3d cov = b.transpose() * a;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Vector3d d = Eigen::Vector3d::Ones();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) d[2] = -1;
-  Similarity s;
-  s.rotation = svd.matrixU() * d.asDiagonal() * svd.matrixV().transpose();
-  const double var = a.squaredNorm();
-  s.scale = var > 0 ? svd.singularValues().dot(d) / var : 1.0;
-  s.translation = mt.transpose() - s.scale * s.rotation * mf.transpose();
-  return s;
-}
-
 Personalization personalize(const Mesh& cartoon, const Mesh& head, const RemeshOptions& options) {
   if (cartoon.features.empty()) throw std::invalid_argument("the cartoon has no landmarks");
   if (head.features.empty()) throw std::invalid_argument("the head has no landmarks");

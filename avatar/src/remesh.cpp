@@ -1,6 +1,7 @@
 #include <avatar/aabb_tree.h>
 #include <avatar/mesh_io.h>
 #include <avatar/remesh.h>
+#include <avatar/similarity.h>
 
 #include <Eigen/SVD>
 
@@ -15,23 +16,6 @@ namespace {
 
 double since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-// Umeyama (1991): the similarity s R x + t that best maps src rows onto dst rows.
-Eigen::Matrix4d fit_similarity(const Eigen::MatrixX3d& src, const Eigen::MatrixX3d& dst) {
-  const Eigen::RowVector3d ms = src.colwise().mean(), md = dst.colwise().mean();
-  const Eigen::MatrixX3d a = src.rowwise() - ms, b = dst.rowwise() - md;
-  const Eigen::Matrix3d cov = b.transpose() * a / static_cast<double>(src.rows());
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1;
-  const Eigen::Matrix3d R = svd.matrixU() * S * svd.matrixV().transpose();
-  const double var = a.squaredNorm() / static_cast<double>(src.rows());
-  const double s = var > 0 ? (svd.singularValues().asDiagonal() * S).trace() / var : 1.0;
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.topLeftCorner<3, 3>() = s * R;
-  T.topRightCorner<3, 1>() = md.transpose() - s * R * ms.transpose();
-  return T;
 }
 
 }  // namespace
@@ -132,14 +116,9 @@ RemeshResult compatible_remesh(const Mesh& source, const std::vector<int>& sourc
           before.row(static_cast<Eigen::Index>(i)) = b.transpose();
           after.row(static_cast<Eigen::Index>(i)) = a.transpose();
         }
-        Eigen::Matrix4d T = part.size() >= 3 ? fit_similarity(before, after) : Eigen::Matrix4d::Identity();
-        if (part.size() < 3 && !part.empty())
-          T.topRightCorner<3, 1>() = (after.row(0) - before.row(0)).transpose();
-        for (int v : part) {
-          Eigen::Vector4d p;
-          p << welded.positions.row(v).transpose(), 1.0;
-          welded_result.row(v) = (T * p).head<3>().transpose();
-        }
+        const Similarity T = fit_following(before, after);
+        for (int v : part)
+          welded_result.row(v) = T.apply(Eigen::Vector3d(welded.positions.row(v).transpose())).transpose();
       }
     }
     Mesh m = source;

@@ -5,21 +5,9 @@
 
 #include <avatar/mesh.h>
 #include <avatar/remesh.h>
+#include <avatar/similarity.h>
 
 namespace toonface {
-
-/// \brief A similarity transform x -> scale * rotation * x + translation.
-struct Similarity {
-  double scale = 1.0;
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  /// The transformed points.
-  Points apply(const Points& points) const;
-};
-
-/// \brief The similarity that maps the rows of \p from onto those of \p to in least squares
-/// (Umeyama 1991; a proper rotation). \throw std::invalid_argument if the counts differ or are < 3.
-Similarity fit_similarity(const Points& from, const Points& to);
 
 /// \brief The personalized cartoon before blending.
 struct Personalization {
