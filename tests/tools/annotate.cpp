@@ -1,5 +1,6 @@
 // `toonface annotate --anchors`: the committed anchor files reproduce the committed annotations
 // exactly (the annotation is made by one command), and bad anchor files get a clear one-line error.
+#include "run_command.h"
 #include "test_data.h"
 
 #include <sys/wait.h>
@@ -10,19 +11,10 @@
 
 namespace {
 
-struct CommandResult {
-  int code;
-  std::string output;
-};
+using toonface::test::CommandResult;
 
 CommandResult run(const std::string& args) {
-  std::string cmd = std::string(TOONFACE_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return toonface::test::run_shell(std::string(TOONFACE_BIN) + " " + args);
 }
 
 /// The non-comment lines of a landmark file.

@@ -1,6 +1,7 @@
 // Bad input to `toonface remesh` (issue 2): each case must end with exactly one line
 // `toonface: error: ...` naming what is wrong, exit code 1, and never a signal (crash, abort).
 // Every case starts from a valid command (checked to succeed) and breaks one thing.
+#include "run_command.h"
 #include "test_data.h"
 
 #include <sys/stat.h>
@@ -14,23 +15,10 @@
 
 namespace {
 
-struct CommandResult {
-  bool signaled = false;
-  int code = -1;
-  std::string output;
-};
+using toonface::test::CommandResult;
 
 CommandResult run(const std::string& args) {
-  const std::string cmd = std::string(TOONFACE_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  CommandResult r;
-  char buf[512];
-  while (p && std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = p ? pclose(p) : -1;
-  // popen runs sh -c: a child killed by a signal shows as 128 + signal from the shell.
-  r.signaled = WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) > 128);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return toonface::test::run_shell(std::string(TOONFACE_BIN) + " " + args);
 }
 
 /// A 6 x 6 vertex grid, gently curved, as OBJ text; \p extra is appended.

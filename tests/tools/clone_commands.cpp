@@ -12,6 +12,7 @@
 #include <fstream>
 #include <string>
 
+#include "run_command.h"
 #include "test_data.h"
 #include "test_meshes.h"
 
@@ -19,20 +20,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CommandResult {
-  int code = -1;
-  std::string output;
-};
+using toonface::test::CommandResult;
+using toonface::test::run_shell;
 
-CommandResult run(const std::string& command) {
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  CommandResult r;
-  char buf[512];
-  while (p && std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = p ? pclose(p) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandResult run(const std::string& command) { return run_shell(command); }
 
 std::string bin() { return TOONFACE_BIN; }
 

@@ -1,6 +1,7 @@
 // `toonface live`: no camera gives a clear one-line error and a non-zero exit; a paced video standing in
 // for the camera runs the live loop headless (and in a window under xvfb-run), records, and reports
 // latency.
+#include "run_command.h"
 #include "test_data.h"
 
 #include <opencv2/imgproc.hpp>
@@ -18,19 +19,10 @@
 
 namespace {
 
-struct CommandResult {
-  int code;
-  std::string output;
-};
+using toonface::test::CommandResult;
 
 CommandResult run(const std::string& prefix, const std::string& args) {
-  std::string cmd = prefix + " " + std::string(TOONFACE_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return toonface::test::run_shell(prefix + " " + std::string(TOONFACE_BIN) + " " + args);
 }
 
 int count_frames(const std::string& path) {

@@ -1,5 +1,6 @@
 // `toonface replay` end to end (headless EGL): a short real clip in, an mp4 with one frame per input
 // frame, a weights CSV and a report out; bad input gives a clear one-line error.
+#include "run_command.h"
 #include "test_data.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -16,19 +17,10 @@
 
 namespace {
 
-struct CommandResult {
-  int code;
-  std::string output;
-};
+using toonface::test::CommandResult;
 
 CommandResult run(const std::string& args, const std::string& prefix = "EGL_PLATFORM=surfaceless") {
-  std::string cmd = prefix + " " + std::string(TOONFACE_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return toonface::test::run_shell(prefix + " " + std::string(TOONFACE_BIN) + " " + args);
 }
 
 int count_frames(const std::string& path) {
