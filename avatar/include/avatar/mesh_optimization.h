@@ -25,7 +25,7 @@ struct OptimizationOptions {
   /// Stop when no vertex moves more than this (relative to the diagonal) in one iteration.
   double tolerance = 2e-5;
   /// Target samples: the target's vertices plus this many area-weighted random points per vertex.
-  double extra_samples_per_vertex = 0.5;
+  double extra_samples_per_vertex = 1.0;
   unsigned seed = 1;
   /// Sources with more vertices than this solve each step by conjugate gradients warm-started from the
   /// current positions (inexact, but the energy still never rises) instead of a sparse Cholesky
