@@ -9,21 +9,9 @@
 #include "test_meshes.h"
 
 using namespace toonface;
+using toonface::test::farthest_features;
 
 namespace {
-
-// m features spread by farthest-point sampling.
-std::vector<int> farthest_features(const Mesh& mesh, int m) {
-  std::vector<int> f = {0};
-  Eigen::VectorXd d = (mesh.positions.rowwise() - mesh.positions.row(0)).rowwise().norm();
-  while (static_cast<int>(f.size()) < m) {
-    int next;
-    d.maxCoeff(&next);
-    f.push_back(next);
-    d = d.cwiseMin((mesh.positions.rowwise() - mesh.positions.row(next)).rowwise().norm());
-  }
-  return f;
-}
 
 // A sphere "head" with three smooth expressions (bumps and a sideways shear around points).
 BlendshapeRig sphere_rig() {

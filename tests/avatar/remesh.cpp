@@ -7,6 +7,7 @@
 #include "test_meshes.h"
 
 using namespace toonface;
+using toonface::test::farthest_features;
 
 namespace {
 std::vector<int> spread_features(int vertex_count, int m, unsigned seed = 3) {
@@ -16,19 +17,6 @@ std::vector<int> spread_features(int vertex_count, int m, unsigned seed = 3) {
   while (static_cast<int>(f.size()) < m) {
     int v = pick(rng);
     if (std::find(f.begin(), f.end(), v) == f.end()) f.push_back(v);
-  }
-  return f;
-}
-
-// m features spread by farthest-point sampling (like real landmarks, never two on one edge).
-std::vector<int> farthest_features(const Mesh& mesh, int m) {
-  std::vector<int> f = {0};
-  Eigen::VectorXd d = (mesh.positions.rowwise() - mesh.positions.row(0)).rowwise().norm();
-  while (static_cast<int>(f.size()) < m) {
-    int next;
-    d.maxCoeff(&next);
-    f.push_back(next);
-    d = d.cwiseMin((mesh.positions.rowwise() - mesh.positions.row(next)).rowwise().norm());
   }
   return f;
 }

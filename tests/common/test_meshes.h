@@ -4,6 +4,7 @@
 
 #include <map>
 #include <utility>
+#include <vector>
 
 namespace toonface::test {
 
@@ -63,6 +64,19 @@ inline Mesh icosphere(int levels, double radius = 1.0) {
   m.triangles.resize(static_cast<Eigen::Index>(f.size()), 3);
   for (size_t i = 0; i < f.size(); ++i) m.triangles.row(static_cast<Eigen::Index>(i)) = f[i].transpose();
   return m;
+}
+
+/// \p m features spread by farthest-point sampling (like real landmarks, never two on one edge).
+inline std::vector<int> farthest_features(const Mesh& mesh, int m) {
+  std::vector<int> f = {0};
+  Eigen::VectorXd d = (mesh.positions.rowwise() - mesh.positions.row(0)).rowwise().norm();
+  while (static_cast<int>(f.size()) < m) {
+    int next;
+    d.maxCoeff(&next);
+    f.push_back(next);
+    d = d.cwiseMin((mesh.positions.rowwise() - mesh.positions.row(next)).rowwise().norm());
+  }
+  return f;
 }
 
 }  // namespace toonface::test

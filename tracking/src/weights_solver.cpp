@@ -1,6 +1,7 @@
 #include "tracking/weights_solver.h"
 
 #include "box_qp.h"
+#include "pose_fit.h"
 
 #include <avatar/arkit.h>
 
@@ -25,32 +26,10 @@ void require_finite(const PixelLandmarks& u) {
                                   " is not finite (NaN or inf): the tracker " + "gave no position for it");
 }
 
-Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-// exp([w]x) by Rodrigues.
-Eigen::Matrix3d exp_so3(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-12) return Eigen::Matrix3d::Identity() + cross_matrix(w);
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
-}
-
-// Nearest rotation (re-orthonormalise after many small updates).
-Eigen::Matrix3d orthonormalize(const Eigen::Matrix3d& r) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d q = svd.matrixU() * svd.matrixV().transpose();
-  if (q.determinant() < 0) {
-    Eigen::Matrix3d u = svd.matrixU();
-    u.col(2) *= -1;
-    q = u * svd.matrixV().transpose();
-  }
-  return q;
-}
-
-const Eigen::Matrix3d kFlip = Eigen::Vector3d(1, -1, -1).asDiagonal();
+using detail::cross_matrix;
+using detail::exp_so3;
+using detail::kFlip;
+using detail::orthonormalize;
 
 double face_size(const PixelLandmarks& u) {
   const Eigen::Vector2d extent = u.colwise().maxCoeff() - u.colwise().minCoeff();
@@ -181,62 +160,12 @@ Weights68 WeightsSolver::frame_weights(const HeadPose& pose) const {
 }
 
 HeadPose WeightsSolver::initial_pose(const PixelLandmarks& u, const RigLandmarks& x) const {
-  // Weak perspective: u - mean(u) ~ s * P * C * (x - mean(x)); solve the 2x3 affine map M = s P C in
-  // least squares and take its nearest scaled orthonormal rows.
-  const Eigen::RowVector3d xm = x.colwise().mean();
-  const Eigen::RowVector2d um = u.colwise().mean();
-  const Eigen::Matrix<double, kN, 3> xc = x.rowwise() - xm;
-  const Eigen::Matrix<double, kN, 2> uc = u.rowwise() - um;
-  const Eigen::Matrix3d xtx = xc.transpose() * xc;
-  const Eigen::Matrix<double, 2, 3> m = (xtx.ldlt().solve(xc.transpose() * uc)).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix<double, 2, 3>> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const double s = 0.5 * (svd.singularValues()[0] + svd.singularValues()[1]);
-  const Eigen::Matrix<double, 2, 3> rows = svd.matrixU() * svd.matrixV().leftCols<2>().transpose();
-  Eigen::Matrix3d c;
-  c.row(0) = rows.row(0);
-  c.row(1) = rows.row(1);
-  c.row(2) = rows.row(0).cross(rows.row(1));
-  HeadPose pose;
-  pose.rotation = kFlip * c;  // kFlip is its own inverse
-  const double f = options_.camera.focal;
-  const double z = f / std::max(s, 1e-9);
-  const Eigen::Vector3d q = c * xm.transpose();
-  pose.translation = {(um[0] - options_.camera.cx) * z / f - q.x(),
-                      (um[1] - options_.camera.cy) * z / f - q.y(), z - q.z()};
-  return pose;
+  return detail::weak_perspective_pose(u, x, options_.camera);
 }
 
 void WeightsSolver::pose_steps(const PixelLandmarks& u, const RigLandmarks& x, const Weights68& w,
                                HeadPose& pose, int steps) const {
-  const double f = options_.camera.focal;
-  for (int step = 0; step < steps; ++step) {
-    const Eigen::Matrix3d c = pose.camera_from_rig();
-    Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
-    for (int j = 0; j < kN; ++j) {
-      if (w[j] <= 0) continue;
-      const Eigen::Vector3d q = c * x.row(j).transpose();
-      const Eigen::Vector3d p = q + pose.translation;
-      const double iz = 1.0 / p.z();
-      const Eigen::Vector2d r(f * p.x() * iz + options_.camera.cx - u(j, 0),
-                              f * p.y() * iz + options_.camera.cy - u(j, 1));
-      Eigen::Matrix<double, 2, 3> a;
-      a << f * iz, 0, -f * p.x() * iz * iz, 0, f * iz, -f * p.y() * iz * iz;
-      Eigen::Matrix<double, 2, 6> jac;
-      jac.leftCols<3>() = -a * cross_matrix(q);
-      jac.rightCols<3>() = a;
-      jtj.noalias() += w[j] * jac.transpose() * jac;
-      jtr.noalias() += w[j] * jac.transpose() * r;
-    }
-    jtj.diagonal() *= 1.0 + 1e-6;
-    const Eigen::Matrix<double, 6, 1> delta = -jtj.ldlt().solve(jtr);
-    if (!delta.allFinite()) return;
-    // C <- exp([d]) C  <=>  R <- exp([F d]) R, since C = F R with the flip F a proper rotation.
-    pose.rotation = exp_so3(kFlip * delta.head<3>()) * pose.rotation;
-    pose.translation += delta.tail<3>();
-    if (pose.translation.z() <= 1e-6) pose.translation.z() = 1e-6;
-  }
-  pose.rotation = orthonormalize(pose.rotation);
+  detail::gauss_newton_pose_steps(u, x, w, options_.camera, pose, steps);
 }
 
 /// The Gauss-Newton matrix of one joint step with the pose eliminated. All its blocks come from one
