@@ -1,10 +1,16 @@
-# The toonface binary: one file per subcommand in tools/toonface/.
+# The toonface binary: one file per subcommand in tools/toonface/, built as a library (toonface_cli)
+# so that the command-line fuzzer (tests/fuzz/fuzz_cli.cpp) parses exactly the binary's arguments.
 file(GLOB cmd_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/toonface/*.cpp)
-add_executable(toonface ${cmd_srcs})
-target_compile_options(toonface PRIVATE ${TOONFACE_WARNINGS})
-target_compile_definitions(toonface PRIVATE TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(toonface PRIVATE toonface_avatar toonface_capture toonface_tracking toonface_render
+list(REMOVE_ITEM cmd_srcs ${CMAKE_CURRENT_SOURCE_DIR}/toonface/main.cpp)
+add_library(toonface_cli STATIC ${cmd_srcs})
+target_compile_options(toonface_cli PRIVATE ${TOONFACE_WARNINGS})
+target_compile_definitions(toonface_cli PRIVATE TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(toonface_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/toonface)
+target_link_libraries(toonface_cli PUBLIC toonface_avatar toonface_capture toonface_tracking toonface_render
                       CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc opencv_videoio)
+add_executable(toonface toonface/main.cpp)
+target_compile_options(toonface PRIVATE ${TOONFACE_WARNINGS})
+target_link_libraries(toonface PRIVATE toonface_cli)
 
 # Benchmarks: one executable per file in tools/bench/.
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <stdexcept>
 
@@ -75,26 +76,59 @@ int add_float_accessor(tinygltf::Model& model, const Matrix& values, int type, b
   return static_cast<int>(model.accessors.size()) - 1;
 }
 
+/// The bytes an accessor reads: its buffer, the first element's offset and the stride. Every index
+/// and range is checked first (without overflow), so a broken file is a clear error, never an
+/// out-of-range read or a huge allocation.
+struct AccessorBytes {
+  const std::vector<unsigned char>* data = nullptr;
+  size_t start = 0;
+  size_t stride = 0;
+};
+
+AccessorBytes accessor_bytes(const tinygltf::Model& model, const tinygltf::Accessor& acc, size_t element_size,
+                             const std::function<void(const std::string&)>& fail) {
+  if (acc.bufferView < 0 || acc.bufferView >= static_cast<int>(model.bufferViews.size()))
+    fail("no such buffer view");
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(acc.bufferView)];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) fail("no such buffer");
+  const std::vector<unsigned char>& data = model.buffers[static_cast<size_t>(view.buffer)].data;
+  const size_t stride = view.byteStride ? view.byteStride : element_size;
+  if (stride < element_size) fail("byte stride smaller than an element");
+  const size_t size = data.size();
+  if (view.byteOffset > size || acc.byteOffset > size - view.byteOffset)
+    fail("starts past the end of its buffer");
+  const size_t start = view.byteOffset + acc.byteOffset;
+  if (acc.count > 0) {
+    const size_t room = size - start;  // bytes from the first element to the end of the buffer
+    if (room < element_size || (acc.count - 1) > (room - element_size) / stride)
+      fail("runs past the end of its buffer");
+  }
+  return {&data, start, stride};
+}
+
 /// Reads a float accessor into rows x \p cols doubles.
 Eigen::MatrixXd read_float_accessor(const tinygltf::Model& model, int index, int cols,
                                     const std::string& path, const std::string& what) {
-  auto fail = [&](const std::string& why) { throw std::runtime_error(path + ": " + what + ": " + why); };
+  const std::function<void(const std::string&)> fail = [&](const std::string& why) {
+    throw std::runtime_error(path + ": " + what + ": " + why);
+  };
   if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail("no such accessor");
-  const tinygltf::Accessor& acc = model.accessors[index];
+  const tinygltf::Accessor& acc = model.accessors[static_cast<size_t>(index)];
   if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) fail("not float");
   if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(acc.type)) != cols)
     fail("expected " + std::to_string(cols) + " components");
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(acc.count), cols);
-  if (acc.bufferView < 0) return out;  // all zeros (sparse accessors are not used by us)
-  const tinygltf::BufferView& view = model.bufferViews.at(acc.bufferView);
-  const tinygltf::Buffer& buf = model.buffers.at(view.buffer);
-  const size_t stride = view.byteStride ? view.byteStride : cols * sizeof(float);
-  const size_t start = view.byteOffset + acc.byteOffset;
-  if (acc.count > 0 && start + stride * (acc.count - 1) + cols * sizeof(float) > buf.data.size())
-    fail("runs past the end of its buffer");
+  const size_t element = static_cast<size_t>(cols) * sizeof(float);
+  if (acc.bufferView < 0) {
+    // All zeros (sparse accessors are not used by us); the count is still bounded, as a file cannot
+    // ask for more memory than a plausible mesh needs.
+    if (acc.count > (size_t{1} << 26)) fail("too many elements without data");
+    return Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(acc.count), cols);
+  }
+  const AccessorBytes bytes = accessor_bytes(model, acc, element, fail);
+  Eigen::MatrixXd out(static_cast<Eigen::Index>(acc.count), cols);
   for (size_t r = 0; r < acc.count; ++r) {
     float f[4];
-    std::memcpy(f, buf.data.data() + start + r * stride, cols * sizeof(float));
+    std::memcpy(f, bytes.data->data() + bytes.start + r * bytes.stride, element);
     for (int c = 0; c < cols; ++c) out(static_cast<Eigen::Index>(r), c) = f[c];
   }
   if (!out.allFinite()) fail("NaN or infinite values");
@@ -102,19 +136,17 @@ Eigen::MatrixXd read_float_accessor(const tinygltf::Model& model, int index, int
 }
 
 std::vector<int> read_indices(const tinygltf::Model& model, int index, const std::string& path) {
-  auto fail = [&](const std::string& why) { throw std::runtime_error(path + ": indices: " + why); };
+  const std::function<void(const std::string&)> fail = [&](const std::string& why) {
+    throw std::runtime_error(path + ": indices: " + why);
+  };
   if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail("no such accessor");
-  const tinygltf::Accessor& acc = model.accessors[index];
-  const tinygltf::BufferView& view = model.bufferViews.at(acc.bufferView);
-  const tinygltf::Buffer& buf = model.buffers.at(view.buffer);
+  const tinygltf::Accessor& acc = model.accessors[static_cast<size_t>(index)];
   const int size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(acc.componentType));
   if (size != 1 && size != 2 && size != 4) fail("unsupported component type");
-  const size_t stride = view.byteStride ? view.byteStride : static_cast<size_t>(size);
-  const size_t start = view.byteOffset + acc.byteOffset;
-  if (acc.count > 0 && start + stride * (acc.count - 1) + size > buf.data.size()) fail("run past the buffer");
+  const AccessorBytes bytes = accessor_bytes(model, acc, static_cast<size_t>(size), fail);
   std::vector<int> out(acc.count);
   for (size_t i = 0; i < acc.count; ++i) {
-    const unsigned char* p = buf.data.data() + start + i * stride;
+    const unsigned char* p = bytes.data->data() + bytes.start + i * bytes.stride;
     if (size == 1) out[i] = p[0];
     if (size == 2) {
       std::uint16_t v;
@@ -124,7 +156,8 @@ std::vector<int> read_indices(const tinygltf::Model& model, int index, const std
     if (size == 4) {
       std::uint32_t v;
       std::memcpy(&v, p, 4);
-      out[i] = static_cast<int>(v);
+      out[i] =
+          v > static_cast<std::uint32_t>(INT32_MAX) ? -1 : static_cast<int>(v);  // -1: out of range later
     }
   }
   return out;

@@ -147,6 +147,25 @@ const std::vector<ArkitDrive>& jeeliz_from_arkit() {
   return drives;
 }
 
+std::vector<std::pair<int, int>> jeeliz_sides_swapped(const BlendshapeRig& rig) {
+  const double middle = bounding_box(rig.neutral.positions).center().x();
+  // Displacement-weighted mean x of a shape, relative to the middle (0 for a shape without motion).
+  auto side = [&](int i) {
+    const Eigen::VectorXd w = rig.expressions.deltas[i].rowwise().norm();
+    const double total = w.sum();
+    return total > 0 ? (w.dot(rig.neutral.positions.col(0)) / total - middle) : 0.0;
+  };
+  std::vector<std::pair<int, int>> swapped;
+  for (const std::string& left : rig.expressions.names) {
+    const size_t at = left.find("Left");
+    if (at == std::string::npos) continue;
+    const std::string right = std::string(left).replace(at, 4, "Right");
+    const int l = rig.expressions.find(left), r = rig.expressions.find(right);
+    if (r >= 0 && side(l) < 0 && side(r) > 0) swapped.push_back({l, r});
+  }
+  return swapped;
+}
+
 BlendshapeRig load_jeeliz_set(const std::string& folder) {
   const fs::path dir(folder);
   require_file(dir / "base.obj", "jeeliz set");
@@ -168,6 +187,8 @@ BlendshapeRig load_jeeliz_set(const std::string& folder) {
     rig.expressions.names.push_back(names[k]);
     rig.expressions.deltas.push_back(p - rig.neutral.positions);
   }
+  for (const auto& [l, r] : jeeliz_sides_swapped(rig))
+    std::swap(rig.expressions.deltas[l], rig.expressions.deltas[r]);
   for (const auto& entry : fs::directory_iterator(dir)) {
     std::string file = entry.path().filename().string();
     if (file.rfind("diffuse", 0) == 0) {

@@ -69,6 +69,23 @@ TEST(Annotations, KnownLandmarksFindEachForTheRealAsset) {
   }
 }
 
+// The heads look along +z: the inner-face points (brows, nose, eyes, mouth: 17-67) are not in the back
+// quarter of the head's depth (the lama's brow ends, on the sides of its long head, are at 31%). A point
+// cast through an open eye socket (faceCustom11 has no eyeballs) landed on the inside of the back of the
+// head (at 1-6%), which a front-view picture of the landmarks does not show.
+TEST(Annotations, InnerFacePointsAreNotOnTheBackOfTheHead) {
+  TOONFACE_REQUIRE_DATA("meshes/jeeliz/boy/base.obj");
+  for (const Annotation& a : read_annotations(kFolder)) {
+    const std::string path = test::data_file(asset_of(a));
+    ASSERT_FALSE(path.empty()) << a.path;
+    const Mesh mesh = read_mesh(path);
+    const BoundingBox box = bounding_box(mesh.positions);
+    for (int k = 17; k < 68; ++k)
+      EXPECT_GT(mesh.positions(a.landmarks[k], 2), box.min.z() + 0.25 * (box.max.z() - box.min.z()))
+          << a.path << ": landmark " << k << " (vertex " << a.landmarks[k] << ") is on the back of the head";
+  }
+}
+
 TEST(Annotations, KnownLandmarksIgnoresAnotherMesh) {
   TOONFACE_REQUIRE_DATA("meshes/jeeliz/boy/base.obj");
   Mesh mesh = read_mesh(test::data_file("meshes/jeeliz/boy/base.obj"));

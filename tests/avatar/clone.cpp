@@ -149,3 +149,50 @@ TEST(Clone, BoyOntoItselfGivesBackItsMorphs) {
     EXPECT_LT(relative_rms(c.on_target.expressions.deltas[i], boy.expressions.deltas[i]), 1e-6)
         << boy.expressions.names[i];
 }
+
+// The known-answer control for eval-clone: faceCustom11_v0 onto a smooth non-rigid warp phi of itself
+// (squeezed, sheared, bent: no similarity), whose morphs are phi(V_i) - phi(V0). The correspondence goes
+// through the landmarks and the G-RBF stage as for any target. Measured: grbf 0.205, deformation transfer
+// 0.280, naive 0.262 (mean relative_error); the jeeliz boy's own morphs differ from faceCustom11's far more
+// (docs/notes-clone.md).
+TEST(Clone, FaceCustomOntoAWarpOfItselfFollowsTheWarp) {
+  TOONFACE_REQUIRE_DATA("meshes/jeeliz/faceCustom11_v0/base.obj");
+  const std::string dir = test::data_file("meshes/jeeliz/faceCustom11_v0");
+  BlendshapeRig source = load_jeeliz_set(dir);
+  auto lm = known_landmarks(source.neutral, dir + "/base.obj", test::source_file("avatar/annotations"));
+  ASSERT_TRUE(lm.has_value());
+  source.neutral.features = *lm;
+  Points marks(68, 3);
+  for (int k = 0; k < 68; ++k) marks.row(k) = source.neutral.positions.row(source.neutral.features[k]);
+  const Eigen::RowVector3d centre = marks.colwise().mean();
+  const double size = std::sqrt((marks.rowwise() - centre).rowwise().squaredNorm().mean());
+  auto phi = [&](const Points& p) {
+    Points out(p.rows(), 3);
+    for (Eigen::Index v = 0; v < p.rows(); ++v) {
+      const Eigen::RowVector3d q = (p.row(v) - centre) / size;
+      out.row(v) =
+          0.6 * size *
+              Eigen::RowVector3d(0.8 * q.x() * (1 + 0.15 * q.y()), 1.15 * q.y() + 0.12 * q.x() * q.x(),
+                                 0.9 * q.z() + 0.1 * q.y() * q.y()) +
+          Eigen::RowVector3d(3, -5, 10);
+    }
+    return out;
+  };
+  Mesh target = source.neutral;
+  target.positions = phi(source.neutral.positions);
+  CloneOptions options;
+  options.remesh.optimize = false;
+  ExpressionCloner cloner(source.neutral, source.neutral.features, target, target.features, options);
+  double mean[3] = {0, 0, 0};
+  const CloneMethod methods[3] = {CloneMethod::grbf, CloneMethod::deformation_transfer, CloneMethod::naive};
+  for (int i = 0; i < source.expressions.size(); ++i) {
+    const Points truth = phi(source.neutral.positions + source.expressions.deltas[i]) - target.positions;
+    for (int m = 0; m < 3; ++m)
+      mean[m] +=
+          relative_rms(cloner.transfer(cloner.clone(source.expressions.deltas[i], methods[m])), truth) /
+          source.expressions.size();
+  }
+  EXPECT_LT(mean[0], 0.3);
+  EXPECT_LT(mean[0], mean[2]);  // the paper's method beats the naive scaling
+  EXPECT_LT(mean[1], 0.4);
+}

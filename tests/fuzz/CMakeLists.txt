@@ -5,7 +5,7 @@
 #   of the parser libraries. tools/fuzz configures, builds and runs them for a bounded time.
 option(TOONFACE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
-set(TOONFACE_FUZZ_TARGETS obj ply landmarks pts asm pca ict glb avatar_json)
+set(TOONFACE_FUZZ_TARGETS obj ply landmarks pts asm pca ict glb avatar_json csv cli)
 set(TOONFACE_FUZZ_LIBS_obj toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_ply toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_landmarks toonface_avatar)
@@ -15,13 +15,15 @@ set(TOONFACE_FUZZ_LIBS_pca toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_ict toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_glb toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_avatar_json toonface_avatar)
+set(TOONFACE_FUZZ_LIBS_csv toonface_tracking)
+set(TOONFACE_FUZZ_LIBS_cli toonface_cli)
 
 if(TOONFACE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "TOONFACE_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
   endif()
   # Coverage feedback from the parsers themselves, not only from the harnesses.
-  foreach(lib toonface_avatar toonface_tracking)
+  foreach(lib toonface_avatar toonface_tracking toonface_cli)
     target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
   endforeach()
 endif()

@@ -264,6 +264,18 @@ void run_annotate(const AnnotateArgs& args) {
   // Cast each point back onto the shell: the nearest shell pixel, then the triangle corner with the
   // largest barycentric weight; a vertex already taken yields to the next corner / nearest free one.
   const double depth_tolerance = 0.08 * (box.max.z() - box.min.z()) * 0.5 * args.size / view.half_height;
+  // Through an open eye socket (a head without eyeballs) the ray meets the inside of the back of the
+  // head, which passes the depth test: only surface facing the viewer may take a landmark.
+  const Eigen::Vector3d origin = view.project(Eigen::Vector3d::Zero());
+  auto faces_viewer = [&](const Eigen::Vector3d& normal) { return view.project(normal).z() > origin.z(); };
+  std::vector<char> front_triangle(mesh.triangle_count());
+  for (int t = 0; t < mesh.triangle_count(); ++t) {
+    const Eigen::Vector3d a = mesh.positions.row(mesh.triangles(t, 0)),
+                          b = mesh.positions.row(mesh.triangles(t, 1)),
+                          c = mesh.positions.row(mesh.triangles(t, 2));
+    front_triangle[t] = faces_viewer((b - a).cross(c - a));
+  }
+  const Points normals = vertex_normals(welded.positions, welded.triangles);
   std::vector<int> landmarks;
   std::vector<char> taken(welded.vertex_count(), 0);
   for (int k = 0; k < 68; ++k) {
@@ -279,7 +291,9 @@ void run_annotate(const AnnotateArgs& args) {
           const size_t i = static_cast<size_t>(y) * args.size + x;
           // Only the shell where it is the front surface: through the eye and mouth openings the ray
           // would hit the inside of the head.
-          if (shell.triangle[i] < 0 || shell.depth[i] < full.depth[i] - depth_tolerance) continue;
+          if (shell.triangle[i] < 0 || shell.depth[i] < full.depth[i] - depth_tolerance ||
+              !front_triangle[shell.triangle[i]])
+            continue;
           double d = (x - px) * (x - px) + (y - py) * (y - py);
           if (d < best_d) best_d = d, best = static_cast<int>(i);
         }
@@ -297,11 +311,15 @@ void run_annotate(const AnnotateArgs& args) {
     }
     if (chosen < 0) {  // all three corners taken: nearest free shell vertex in the picture
       for (int v : shell_vertices) {
+        if (!faces_viewer(normals.row(to_welded[v]).transpose())) continue;
         Eigen::Vector3d p = view.project(mesh.positions.row(v));
         double d = (p.head<2>() - target.head<2>()).squaredNorm() - 1e-3 * p.z();
         if (!taken[to_welded[v]] && d < chosen_d) chosen = v, chosen_d = d;
       }
     }
+    if (chosen < 0)
+      throw std::runtime_error("landmark " + std::to_string(k) +
+                               ": no free shell vertex faces the viewer (too small a mesh?)");
     taken[to_welded[chosen]] = 1;
     landmarks.push_back(chosen);
   }

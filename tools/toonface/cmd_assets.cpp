@@ -313,7 +313,7 @@ std::vector<AssetLine> list_assets(const std::optional<std::string>& data) {
   lines.push_back({"face detector", "opencv-haar",
                    fs::is_directory(cascades) ? cascades : "(absent: opencv-data)", "",
                    fs::is_directory(cascades)});
-  for (const std::string& clip : {"franck.webm", "cap12_edit.webm", "cap13_edit2.webm"}) {
+  for (const std::string clip : {"franck.webm", "cap12_edit.webm", "cap13_edit2.webm"}) {
     bool here = exists("video/" + clip);
     lines.push_back({"video", clip, here ? *data + "/video/" + clip : "(absent)", "", here});
   }

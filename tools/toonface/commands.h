@@ -5,6 +5,9 @@
 
 namespace toonface::cli {
 
+/// \brief Adds every subcommand below to \p app (the toonface binary and the command-line fuzzer).
+void add_commands(CLI::App& app);
+
 void add_remesh_command(CLI::App& app);
 void add_assets_command(CLI::App& app);
 void add_build_pca_command(CLI::App& app);
@@ -20,5 +23,6 @@ void add_eval_reconstruct_command(CLI::App& app);
 void add_build_avatar_command(CLI::App& app);
 void add_clone_command(CLI::App& app);
 void add_eval_clone_command(CLI::App& app);
+void add_play_command(CLI::App& app);
 
 }  // namespace toonface::cli

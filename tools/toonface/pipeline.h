@@ -50,6 +50,17 @@ inline void drive_jeeliz(Avatar& avatar) {
   }
 }
 
+/// \brief The avatar's weights (one per expression, in [0, 1]) for the ARKit weights \p arkit.
+inline Eigen::VectorXd drive_weights(const Avatar& avatar, const ArkitWeights& arkit) {
+  Eigen::VectorXd out(avatar.rig.expressions.size());
+  for (Eigen::Index i = 0; i < out.size(); ++i) {
+    double w = 0;
+    for (const auto& [k, gain] : avatar.drives[size_t(i)]) w += gain * arkit[size_t(k)];
+    out[i] = std::clamp(w, 0.0, 1.0);
+  }
+  return out;
+}
+
 /// \brief The avatar named by --avatar (see cmd_replay.cpp, the one place that chooses avatars).
 /// \throw std::invalid_argument for an unknown name, std::runtime_error when its files are missing.
 Avatar load_avatar(const std::string& which, const std::optional<std::string>& data);
@@ -101,12 +112,7 @@ class Pipeline {
     if (ef.weights.size() != solved_count_)
       ef.weights = Eigen::VectorXd::Zero(solved_count_);  // lost from the start
     out.arkit = expressions_.arkit(ef);
-    out.avatar_weights.resize(avatar_.rig.expressions.size());
-    for (Eigen::Index i = 0; i < out.avatar_weights.size(); ++i) {
-      double w = 0;
-      for (const auto& [k, gain] : avatar_.drives[size_t(i)]) w += gain * out.arkit[size_t(k)];
-      out.avatar_weights[i] = std::clamp(w, 0.0, 1.0);
-    }
+    out.avatar_weights = drive_weights(avatar_, out.arkit);
     Eigen::Vector3d ypr = yaw_pitch_roll(ef.pose.rotation);
     // The solved pitch of a frontal face is biased (about -28 degrees on cap13 with ICT: the rig's
     // landmark vertices and the trackers' points differ in height): take the first tracked frames'

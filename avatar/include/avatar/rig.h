@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace toonface {
@@ -56,8 +57,17 @@ BlendshapeRig load_ict_pack(const std::string& folder);
 
 /// \brief Loads a jeeliz-style set: base.obj (faces, UVs) and morph_0..morph_k.obj (positions only),
 /// diffuse_*.png as texture if present. Names are jeeliz's (smileRight, ...); see jeeliz_to_arkit().
+/// Left and right are the character's own (the head looks along +z, y up, so its left is +x): the sets
+/// do not agree on this for the brows (faceCustom11_v0 and the animals' morph_2 moves the -x brow, the
+/// boy's the +x brow), so a left/right pair whose two shapes each move the other side than their names
+/// say is swapped (see jeeliz_sides_swapped()).
 /// \throw std::runtime_error for missing files or morphs with other vertex counts.
 BlendshapeRig load_jeeliz_set(const std::string& folder);
+
+/// \brief The left/right pairs of \p rig's expressions (by jeeliz name) whose shapes each move the other
+/// side of the face than their names say (displacement-weighted mean x against the middle of the
+/// neutral's bounding box), as (left shape, right shape) indices. load_jeeliz_set() swaps these.
+std::vector<std::pair<int, int>> jeeliz_sides_swapped(const BlendshapeRig& rig);
 
 /// \brief The eleven jeeliz blendshape names in file order (morph_0 .. morph_10).
 const std::vector<std::string>& jeeliz_names();
