@@ -88,6 +88,11 @@ RemeshResult compatible_remesh(const Mesh& source, const std::vector<int>& sourc
     out.steps = optimize_mesh(opt_shell, shell.triangles, shell_features, target_points, target_shell,
                               options.optimization);
   out.seconds_optimize = since(t);
+  t = std::chrono::steady_clock::now();
+  if (options.optimize)
+    out.untangle =
+        untangle_mesh(opt_shell, grbf_shell, shell.triangles, shell_features, target_shell, options.untangle);
+  out.seconds_untangle = since(t);
 
   // Other parts follow the shell by a similarity fit to the shell vertices around them.
   auto place = [&](const Points& shell_result) {

@@ -5,12 +5,14 @@
 
 #include "depth_edges.h"
 #include "gl.h"
+#include "soft_rasterizer.h"
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <unordered_map>
@@ -135,6 +137,14 @@ void check_rig(const BlendshapeRig& rig) {
 
 }  // namespace
 
+RenderBackend default_render_backend() {
+  const char* value = std::getenv("TOONFACE_RENDER_BACKEND");
+  if (!value || !*value || std::strcmp(value, "cpu") == 0) return RenderBackend::cpu;
+  if (std::strcmp(value, "gl") == 0) return RenderBackend::gl;
+  throw std::invalid_argument(std::string("TOONFACE_RENDER_BACKEND must be 'cpu' or 'gl', got '") + value +
+                              "'");
+}
+
 Eigen::Matrix3d rotation_matrix(const RenderPose& pose) {
   return (Eigen::AngleAxisd(pose.yaw, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(pose.pitch, Eigen::Vector3d::UnitX()) *
@@ -161,6 +171,8 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
   if (!(options.field_of_view_deg > 1 && options.field_of_view_deg < 170))
     throw std::invalid_argument("field of view must be in (1, 170) degrees");
   if (!(options.margin > 0.1)) throw std::invalid_argument("framing margin must be > 0.1");
+  if (options.cpu_threads < 1 || options.cpu_threads > 64)
+    throw std::invalid_argument("cpu_threads must be in 1..64, got " + std::to_string(options.cpu_threads));
   if (!(options.light.norm() > 0)) throw std::invalid_argument("light direction must be non-zero");
 
   // CPU data.
@@ -221,14 +233,14 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
     glEnableVertexAttribArray(0);
     glEnableVertexAttribArray(1);
     if (rig.neutral.has_uvs()) {
-      std::vector<float> uvs(2 * size_t(n));
+      uvs_.resize(2 * size_t(n));
       for (int v = 0; v < n; ++v) {
-        uvs[2 * v] = static_cast<float>(rig.neutral.uvs(v, 0));
-        uvs[2 * v + 1] = static_cast<float>(1.0 - rig.neutral.uvs(v, 1));  // image rows run top-down
+        uvs_[2 * v] = static_cast<float>(rig.neutral.uvs(v, 0));
+        uvs_[2 * v + 1] = static_cast<float>(1.0 - rig.neutral.uvs(v, 1));  // image rows run top-down
       }
       glGenBuffers(1, &uv_vbo_);
       glBindBuffer(GL_ARRAY_BUFFER, uv_vbo_);
-      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(uvs.size() * sizeof(float)), uvs.data(), GL_STATIC_DRAW);
+      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(uvs_.size() * sizeof(float)), uvs_.data(), GL_STATIC_DRAW);
       glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
       glEnableVertexAttribArray(2);
     }
@@ -252,6 +264,10 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
     }
     create_framebuffers();
     gl::check_error("RigRenderer setup");
+    if (options_.backend == RenderBackend::cpu) {
+      soft_ = std::make_unique<SoftRasterizer>(options_.width, options_.height, options_.cpu_threads);
+      if (!rig.texture.empty() && rig.neutral.has_uvs()) soft_->set_texture(rig.texture);
+    }
     learn_hidden_parts();
   } catch (...) {
     destroy_gl();
@@ -446,10 +462,28 @@ void RigRenderer::find_parts() {
     for (int k = 0; k < 3; ++k) sorted[3 * size_t(slot) + k] = triangles_[3 * t + k];
   }
   triangles_ = std::move(sorted);
+  triangle_part_.resize(triangle_count);
+  for (int k = 0; k < pieces; ++k)
+    std::fill(triangle_part_.begin() + part_first_[size_t(k)],
+              triangle_part_.begin() + part_first_[size_t(k) + 1], k);
+}
+
+std::vector<int> RigRenderer::probe_visible_cpu(const Eigen::VectorXd& weights, const RenderPose& pose) {
+  blend(weights);
+  soft_->begin(vertex_data_.data(), uvs_.empty() ? nullptr : uvs_.data(), static_cast<int>(weld_.size()),
+               triangles_.data(), model_view_matrix(pose), projection_matrix());
+  soft_->draw(0, static_cast<int>(triangles_.size() / 3));
+  soft_->finish(nullptr);
+  std::vector<int> counts(size_t(part_count()), 0);
+  const cv::Mat& ids = soft_->ids();
+  for (const std::int32_t *p = ids.ptr<std::int32_t>(), *end = p + ids.total(); p != end; ++p)
+    if (*p > 0) ++counts[size_t(triangle_part_[size_t(*p - 1)])];
+  return counts;
 }
 
 std::vector<int> RigRenderer::probe_visible(const Eigen::VectorXd& weights, const RenderPose& pose) {
   // Pixels per piece in an ID render at the output size (no shading, no outline).
+  if (soft_) return probe_visible_cpu(weights, pose);
   blend(weights);
   glBindBuffer(GL_ARRAY_BUFFER, dynamic_vbo_);
   glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(vertex_data_.size() * sizeof(float)), vertex_data_.data());
@@ -559,6 +593,72 @@ bool RigRenderer::needs_part(size_t hidden, const Eigen::VectorXd& weights) cons
   return sum >= 0.7;  // shapes add up: two half-revealing weights together may reveal
 }
 
+std::vector<char> RigRenderer::parts_to_draw(const Eigen::VectorXd& weights, const RenderPose& pose) const {
+  // Pieces hidden at rest only when the weights may reveal them.
+  const bool probed_range = (weights.size() == 0 || (weights.minCoeff() >= 0 && weights.maxCoeff() <= 1)) &&
+                            std::abs(pose.yaw) <= 0.7 && std::abs(pose.pitch) <= 0.5;
+  std::vector<char> draw(size_t(part_count()), 1);
+  if (!hidden_.empty() && probed_range) {
+    bool any_hidden = false;
+    for (size_t h = 0; h < hidden_.size(); ++h) {
+      if (hidden_[h].revealers.empty()) continue;
+      draw[size_t(hidden_[h].part)] = needs_part(h, weights);
+      any_hidden |= draw[size_t(hidden_[h].part)] != 0;
+    }
+    for (const HiddenPart& part : hidden_)  // never shown by a probe: drawn with the other hidden pieces
+      if (part.revealers.empty()) draw[size_t(part.part)] = any_hidden;
+  }
+  return draw;
+}
+
+cv::Mat RigRenderer::render_cpu(const Eigen::VectorXd& weights, const RenderPose& pose) {
+  auto start = Clock::now();
+  if (dirty_ || last_weights_.size() != weights.size() || last_weights_ != weights) {
+    blend(weights);
+    last_weights_ = weights;
+    dirty_ = false;
+    timings_.blend_ms = ms_since(start);
+  }
+  start = Clock::now();
+  const Eigen::Matrix4f mv = model_view_matrix(pose), projection = projection_matrix();
+  soft_->begin(vertex_data_.data(), uvs_.empty() ? nullptr : uvs_.data(), static_cast<int>(weld_.size()),
+               triangles_.data(), mv, projection);
+  const std::vector<char> draw = parts_to_draw(weights, pose);
+  for (int k = 0; k < part_count();) {  // contiguous drawn pieces in one call
+    if (!draw[size_t(k)]) {
+      ++k;
+      continue;
+    }
+    int end = k + 1;
+    while (end < part_count() && draw[size_t(end)]) ++end;
+    const int first = part_first_[size_t(k)], count = part_first_[size_t(end)] - first;
+    soft_->draw(first, count);
+    timings_.triangles_drawn += count;
+    k = end;
+  }
+  SoftShading shading;
+  shading.light = options_.light.normalized().cast<float>();
+  shading.base_color = options_.base_color;
+  shading.background = options_.background;
+  cv::Mat image;
+  soft_->finish(&image, shading);
+  timings_.draw_ms = ms_since(start);
+
+  start = Clock::now();
+  const float radius = options_.outline_px * options_.height / 300.f;
+  const cv::Rect box = screen_box(projection * mv, int(std::ceil(radius)) + 2);
+  if (options_.outline && radius > 0 && box.area() > 0) {
+    DepthEdgeParams params;
+    params.near = near_;
+    params.far = far_;
+    params.threshold = 0.03f * head_height_;
+    params.radius_px = radius;
+    ink_depth_edges(image, soft_->depth(), box, params);
+  }
+  timings_.readback_ms = ms_since(start);
+  return image;
+}
+
 cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& pose) {
   if (weights.size() != static_cast<Eigen::Index>(shapes_.size()))
     throw std::invalid_argument("rig '" + rig_name_ + "' has " + std::to_string(shapes_.size()) +
@@ -567,11 +667,15 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& po
   if (!std::isfinite(pose.yaw) || !std::isfinite(pose.pitch) || !std::isfinite(pose.roll) ||
       !pose.translation.allFinite())
     throw std::invalid_argument("head pose must be finite");
+  timings_ = {};
+  if (soft_) {  // no GL at all per frame
+    if (learn_pending_) learn_hidden_parts();
+    return render_cpu(weights, pose);
+  }
   context_.make_current();
   if (learn_pending_) learn_hidden_parts();
 
   auto start = Clock::now();
-  timings_ = {};
   if (dirty_ || last_weights_.size() != weights.size() || last_weights_ != weights) {
     blend(weights);
     glBindBuffer(GL_ARRAY_BUFFER, dynamic_vbo_);
@@ -606,20 +710,7 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& po
   glUniform1i(gl::uniform(toon_program_, "textured"), texture_ != 0);
   glUniform3fv(gl::uniform(toon_program_, "base_color"), 1, base_color);
   glUniform3f(gl::uniform(toon_program_, "light"), light.x(), light.y(), light.z());
-  // Pieces hidden at rest only when the weights may reveal them; contiguous pieces in one draw.
-  const bool probed_range = (weights.size() == 0 || (weights.minCoeff() >= 0 && weights.maxCoeff() <= 1)) &&
-                            std::abs(pose.yaw) <= 0.7 && std::abs(pose.pitch) <= 0.5;
-  std::vector<char> draw(size_t(part_count()), 1);
-  if (!hidden_.empty() && probed_range) {
-    bool any_hidden = false;
-    for (size_t h = 0; h < hidden_.size(); ++h) {
-      if (hidden_[h].revealers.empty()) continue;
-      draw[size_t(hidden_[h].part)] = needs_part(h, weights);
-      any_hidden |= draw[size_t(hidden_[h].part)] != 0;
-    }
-    for (const HiddenPart& part : hidden_)  // never shown by a probe: drawn with the other hidden pieces
-      if (part.revealers.empty()) draw[size_t(part.part)] = any_hidden;
-  }
+  const std::vector<char> draw = parts_to_draw(weights, pose);
   for (int k = 0; k < part_count();) {
     if (!draw[size_t(k)]) {
       ++k;

@@ -1,6 +1,9 @@
 // libFuzzer target: the toonface command line. Each input line is one argument after "toonface"; the
-// binary's own CLI11 app (every subcommand, option, validator) parses it, with the commands' callbacks
-// removed so that only parsing runs. A parse error is the expected outcome for bad arguments.
+// binary's own CLI11 app (every subcommand, option, validator) parses it and stops just before a command
+// would run: the top-level parse-complete callback, which CLI11 calls after every option, validator and
+// requirement and before any subcommand's callback, throws. (Removing the subcommands' callbacks
+// instead would free the argument structs they own while the options still point into them.)
+// A parse error is the expected outcome for bad arguments.
 #include <commands.h>
 
 #include "fuzz_input.h"
@@ -11,12 +14,7 @@
 
 namespace {
 
-void remove_callbacks(CLI::App& app) {
-  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
-    sub->callback(std::function<void()>());
-    remove_callbacks(*sub);
-  }
-}
+struct ParsedWithoutRunning {};
 
 }  // namespace
 
@@ -37,13 +35,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   app.require_subcommand(1);
   app.set_version_flag("--version", "toonface");
   toonface::cli::add_commands(app);
-  remove_callbacks(app);
+  app.parse_complete_callback([] { throw ParsedWithoutRunning{}; });
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   toonface::fuzz::expect_clean([&] {
     try {
       app.parse(static_cast<int>(argv.size()), argv.data());
     } catch (const CLI::Error&) {  // ParseError and its kinds (CallForHelp, RequiredError, ...)
+    } catch (const ParsedWithoutRunning&) {
     }
   });
   return 0;

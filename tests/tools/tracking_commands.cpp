@@ -91,3 +91,15 @@ TEST(TrackingCommands, YaleWithoutTheYaleFolder) {
   std::string dir = toonface::test::scratch_dir("noyale");
   expect_error(run("eval-weights-yale --data " + dir + " --rig builtin --report " + dir + "/r.json"), "Yale");
 }
+
+TEST(TrackingCommands, ValidationSplitAndStartOptions) {
+  std::string dir = face_folder("validation_opts", "x", 68);
+  expect_error(run("eval-landmarks " + dir + " --validation --holdout-every 5 --report " + dir + "/r.json"),
+               "even --holdout-every");
+  expect_error(run("eval-landmarks " + dir + " --tracker dlib --candidates " + dir + "/c.csv --report " +
+                   dir + "/r.json"),
+               "--tracker asm only");
+  auto both = run("eval-landmarks " + dir + " --holdout --validation --report " + dir + "/r.json");
+  EXPECT_NE(both.code, 0) << both.output;
+  EXPECT_NE(both.output.find("excludes"), std::string::npos) << both.output;
+}

@@ -4,7 +4,9 @@
 #include "tracking/face_dataset.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -94,7 +96,7 @@ TEST(AsmModel, BadImagesAreClearErrors) {
 // Held-out photos (never trained on): every 10th of HELEN-train and AFW by sorted name. Started from the
 // landmark-derived box in the detector's convention (the ground-truth protocol), the fit's mean NME over
 // 12 of them must be below 0.06 and at most 2 may fail (NME > 0.08); the whole held-out set measures
-// about 0.047 with 6% failures (docs/notes-tracking.md).
+// about 0.046 with 6% failures (docs/notes-tracking.md).
 TEST(AsmModel, FitsHeldOutRealPhotos) {
   TOONFACE_REQUIRE_DATA("faces/300w/helen-train");
   ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
@@ -116,4 +118,89 @@ TEST(AsmModel, FitsHeldOutRealPhotos) {
   }
   EXPECT_LT(sum / n, 0.06) << "mean NME over " << n << " held-out photos";
   EXPECT_LE(failures, 2) << "of " << n << " held-out photos";
+}
+
+TEST(AsmModel, BoxStartsNeedAtLeastOne) {
+  ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  EXPECT_GE(m.box_starts().size(), 2u);
+  EXPECT_THROW(m.set_box_starts({}), std::invalid_argument);
+  EXPECT_THROW(m.fit_photo(cv::Mat(100, 100, CV_8U, cv::Scalar(0)), cv::Rect2f(0, 0, 0, 0)),
+               std::invalid_argument);
+}
+
+// fit() from a detector box runs a photo fit from every start and keeps the one of lowest model cost
+// (quality and mirror disagreement, no ground truth).
+TEST(AsmModel, FitKeepsTheLowestCostStart) {
+  TOONFACE_REQUIRE_DATA("faces/300w/afw");
+  ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  auto held = select_faces({test::data_file("faces/300w/afw")}, FaceSplit::holdout);
+  ASSERT_GE(held.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    cv::Mat image = cv::imread(held[i].image);
+    ASSERT_FALSE(image.empty()) << held[i].image;
+    cv::Rect2f box = detector_like_box(read_pts(held[i].pts));
+    float best = 1e9f;
+    Landmarks expected;
+    for (const BoxStart& s : m.box_starts()) {
+      PhotoFit c = m.fit_photo(image, box, s);
+      EXPECT_GE(c.disagreement, 0.f);
+      EXPECT_NEAR(c.fit.quality, 0.5f * (c.quality_direct + c.quality_mirrored), 1e-6f);
+      float cost = photo_fit_cost(c, m.disagreement_weight());
+      if (cost < best) {
+        best = cost;
+        expected = c.fit.landmarks;
+      }
+    }
+    FitResult r = m.fit(image, box);
+    EXPECT_LT((r.landmarks - expected).cwiseAbs().maxCoeff(), 1e-4f) << held[i].name;
+    // With the box prior as the only start, fit() is that one photo fit.
+    ActiveShapeModel one = m;
+    one.set_box_starts({BoxStart{}});
+    EXPECT_LT((one.fit(image, box).landmarks - m.fit_photo(image, box).fit.landmarks).cwiseAbs().maxCoeff(),
+              1e-4f);
+  }
+}
+
+// Faces turned in the image plane are what the turned starts are for: on held-out photos turned by
+// 25 degrees (and boxes made from the turned landmarks, as a detector would give), the default starts
+// must fail no more often than the box prior alone, and their mean NME must be lower.
+TEST(AsmModel, TurnedStartsHelpTurnedFaces) {
+  TOONFACE_REQUIRE_DATA("faces/300w/helen-train");
+  ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  ActiveShapeModel one = m;
+  one.set_box_starts({BoxStart{}});
+  auto held = select_faces({test::data_file("faces/300w/helen-train")}, FaceSplit::holdout);
+  ASSERT_GE(held.size(), 40u);
+  double sum_multi = 0, sum_one = 0;
+  int fail_multi = 0, fail_one = 0, n = 0;
+  for (size_t i = 0; i < held.size(); i += 10) {
+    cv::Mat image = cv::imread(held[i].image, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(image.empty()) << held[i].image;
+    Landmarks truth = read_pts(held[i].pts);
+    for (float degrees : {-25.f, 25.f}) {
+      cv::Point2f c(0.5f * image.cols, 0.5f * image.rows);
+      cv::Mat rot = cv::getRotationMatrix2D(c, degrees, 1.0);
+      cv::Mat turned;
+      cv::warpAffine(image, turned, rot, image.size());
+      Landmarks t = truth;
+      for (int k = 0; k < kNumLandmarks; ++k) {
+        float x = truth(k, 0), y = truth(k, 1);
+        t(k, 0) =
+            static_cast<float>(rot.at<double>(0, 0) * x + rot.at<double>(0, 1) * y + rot.at<double>(0, 2));
+        t(k, 1) =
+            static_cast<float>(rot.at<double>(1, 0) * x + rot.at<double>(1, 1) * y + rot.at<double>(1, 2));
+      }
+      cv::Rect2f box = detector_like_box(t);
+      float e_multi = nme(m.fit(turned, box).landmarks, t), e_one = nme(one.fit(turned, box).landmarks, t);
+      sum_multi += e_multi;
+      sum_one += e_one;
+      fail_multi += e_multi > 0.08f;
+      fail_one += e_one > 0.08f;
+      ++n;
+    }
+  }
+  EXPECT_LE(fail_multi, fail_one) << "of " << n << " turned photos";
+  EXPECT_LT(sum_multi, sum_one) << "mean NME " << sum_multi / n << " vs " << sum_one / n;
+  std::printf("turned photos: %d, mean NME %.4f (starts) vs %.4f (box prior only), failures %d vs %d\n", n,
+              sum_multi / n, sum_one / n, fail_multi, fail_one);
 }

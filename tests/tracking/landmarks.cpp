@@ -4,6 +4,7 @@
 #include "tracking/face_dataset.h"
 
 #include <fstream>
+#include <set>
 
 using namespace toonface;
 
@@ -97,4 +98,33 @@ TEST(FaceDataset, HoldoutIsEveryTenthBySortedName) {
   for (const auto& h : held)
     for (const auto& t : train) ASSERT_NE(h.name, t.name);
   EXPECT_THROW(list_face_files("/nonexistent/folder"), std::runtime_error);
+}
+
+// The validation split is carved from the training faces (indices 4, 14, 24...), never overlaps the
+// held-out ones, and is exactly what train-asm --holdout-every 5 leaves out besides them.
+TEST(FaceDataset, ValidationIsCarvedFromTheTrainingFaces) {
+  TOONFACE_REQUIRE_DATA("faces/300w/afw");
+  std::string dir = test::data_file("faces/300w/afw");
+  auto all = select_faces({dir}, FaceSplit::all);
+  auto train = select_faces({dir}, FaceSplit::train);
+  auto held = select_faces({dir}, FaceSplit::holdout);
+  auto val = select_faces({dir}, FaceSplit::validation);
+  auto train5 = select_faces({dir}, FaceSplit::train, 5);
+  ASSERT_GE(all.size(), 20u);
+  EXPECT_EQ(val.front().name, all[4].name);
+  EXPECT_EQ(val[1].name, all[14].name);
+  EXPECT_EQ(val.size(), (all.size() + 5) / 10);
+  auto names = [](const std::vector<FaceFile>& v) {
+    std::set<std::string> s;
+    for (const auto& f : v) s.insert(f.name);
+    return s;
+  };
+  std::set<std::string> t = names(train), h = names(held), v = names(val), t5 = names(train5);
+  for (const auto& n : v) {
+    EXPECT_TRUE(t.count(n)) << n << " is not a training face";
+    EXPECT_FALSE(h.count(n)) << n << " is held out";
+    EXPECT_FALSE(t5.count(n)) << n << " is trained on by --holdout-every 5";
+  }
+  EXPECT_EQ(t5.size() + v.size() + h.size(), all.size());
+  EXPECT_THROW(select_faces({dir}, FaceSplit::validation, 5), std::invalid_argument);
 }

@@ -142,10 +142,13 @@ BENCHMARK(BM_RenderFrame)
     ->UseRealTime();
 
 // Weights as a tracker gives them on a closed-mouth talking face: most shapes at 0, a few active
-// (blinks, smiles, brows), the mouth opening now and then. Arg: skip hidden parts.
+// (blinks, smiles, brows), the mouth opening now and then. Args: skip hidden parts, backend (0 cpu,
+// 1 gl), threads of the cpu backend.
 void BM_RenderTrackedLike(benchmark::State& state) {
   RenderOptions options;
   options.skip_hidden_parts = state.range(0) != 0;
+  options.backend = state.range(1) != 0 ? RenderBackend::gl : RenderBackend::cpu;
+  options.cpu_threads = int(state.range(2));
   RigRenderer renderer(context(), bench_rig(), options);
   const int n = int(bench_rig().expressions.size());
   Eigen::VectorXd weights = Eigen::VectorXd::Zero(n);
@@ -172,9 +175,12 @@ void BM_RenderTrackedLike(benchmark::State& state) {
   state.counters["triangles"] = double(triangles) / double(std::max(frames, 1L));
 }
 BENCHMARK(BM_RenderTrackedLike)
-    ->ArgName("skip")
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"skip", "gl", "threads"})
+    ->Args({0, 0, 2})
+    ->Args({1, 0, 1})
+    ->Args({1, 0, 2})
+    ->Args({0, 1, 2})
+    ->Args({1, 1, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -2,6 +2,7 @@
 #include "commands.h"
 #include "common.h"
 #include "face_photos.h"
+#include "tracking/asm.h"
 #include "tracking/face_dataset.h"
 #include "tracking/landmark_tracker.h"
 
@@ -25,8 +26,8 @@ double median_of(std::vector<double> v) {
 void add_eval_landmarks_command(CLI::App& app) {
   struct Args {
     std::vector<std::string> dirs;
-    std::string tracker = "asm", box = "detector", report, model, detector = "dlib", per_face;
-    bool holdout = false;
+    std::string tracker = "asm", box = "detector", report, model, detector = "dlib", per_face, candidates;
+    bool holdout = false, validation = false, one_start = false;
     int holdout_every = kHoldoutEvery;
   };
   auto args = std::make_shared<Args>();
@@ -44,12 +45,32 @@ void add_eval_landmarks_command(CLI::App& app) {
   cmd->add_flag(
       "--holdout", args->holdout,
       "only the held-out faces of train-asm's split (every --holdout-every-th face by sorted name)");
+  CLI::Option* validation =
+      cmd->add_flag("--validation", args->validation,
+                    "only the validation faces carved from the training ones (indices 4, 14, 24... of each "
+                    "folder for --holdout-every 10; train-asm --holdout-every 5 leaves them out)");
+  validation->excludes(cmd->get_option("--holdout"));
   cmd->add_option("--holdout-every", args->holdout_every, "the split's period (as given to train-asm)");
+  cmd->add_flag("--one-start", args->one_start, "ASM: fit photos from the box prior only (no extra starts)");
+  cmd->add_option("--candidates", args->candidates,
+                  "ASM: also write one CSV line per face and per start of a grid of box starts "
+                  "(quality, disagreement, NME), to choose the starts on a validation split");
   cmd->add_option("--per-face", args->per_face, "also write NAME,detected,nme lines to this CSV");
   cmd->callback([args] {
-    std::vector<FaceFile> files =
-        select_faces(args->dirs, args->holdout ? FaceSplit::holdout : FaceSplit::all, args->holdout_every);
+    FaceSplit split = args->holdout ? FaceSplit::holdout : FaceSplit::all;
+    if (args->validation) split = FaceSplit::validation;
+    std::vector<FaceFile> files = select_faces(args->dirs, split, args->holdout_every);
     std::unique_ptr<LandmarkFitter> fitter = make_landmark_fitter(args->tracker, args->model);
+    auto* asm_model = dynamic_cast<ActiveShapeModel*>(fitter.get());
+    if ((args->one_start || !args->candidates.empty()) && !asm_model)
+      throw std::invalid_argument("--one-start and --candidates are for --tracker asm only");
+    if (args->one_start) asm_model->set_box_starts({BoxStart{}});
+    std::ofstream candidates;
+    if (!args->candidates.empty()) {
+      candidates.open(args->candidates);
+      if (!candidates) throw std::runtime_error("cannot write '" + args->candidates + "'");
+      candidates << "name,detected,scale,dx,dy,rotation,quality_direct,quality_mirrored,disagreement,nme\n";
+    }
     PhotoFaceFinder finder(args->detector);
     std::vector<double> errors, ms;
     int detected = 0;
@@ -73,6 +94,17 @@ void add_eval_landmarks_command(CLI::App& app) {
       ms.push_back(1000.0 * seconds_since(t0));
       errors.push_back(nme(fit.landmarks, truth));
       if (per_face) per_face << f.name << "," << face.detected << "," << errors.back() << "\n";
+      if (candidates.is_open()) {
+        for (float sc : {0.9f, 1.f, 1.1f})
+          for (float dx : {-0.1f, 0.f, 0.1f})
+            for (float dy : {-0.1f, 0.f, 0.1f})
+              for (float rot : {-0.45f, -0.225f, 0.f, 0.225f, 0.45f}) {
+                PhotoFit c = asm_model->fit_photo(image, box, BoxStart{sc, dx, dy, rot});
+                candidates << f.name << "," << face.detected << "," << sc << "," << dx << "," << dy << ","
+                           << rot << "," << c.quality_direct << "," << c.quality_mirrored << ","
+                           << c.disagreement << "," << nme(c.fit.landmarks, truth) << "\n";
+              }
+      }
       bar.update(static_cast<long>(errors.size()));
     }
     bar.finish();

@@ -18,6 +18,7 @@ struct RemeshArgs {
   std::string source, target, output, source_landmarks, target_landmarks, method = "grbf", report, write_grbf;
   std::string kernel = "inverse-multiquadric";
   std::string picture;
+  bool no_untangle = false;
 };
 
 // Source, G-RBF, optimized and target shells side by side, front over side views (the paper's Figure 1),
@@ -64,6 +65,7 @@ void run_remesh(const RemeshArgs& args) {
   RemeshOptions options;
   if (args.method == "euclidean-rbf") options.rbf.distance = RbfDistance::euclidean;
   if (args.kernel == "multiquadric") options.rbf.kernel = RbfKernel::multiquadric;
+  options.untangle.enabled = !args.no_untangle;
   RemeshResult r = compatible_remesh(source.mesh, ls, target.mesh, lt, options);
   write_mesh(r.result, args.output);
   if (!args.write_grbf.empty()) write_mesh(r.grbf, args.write_grbf);
@@ -92,11 +94,18 @@ void run_remesh(const RemeshArgs& args) {
       {"feature_rms", std::sqrt(feature_sq / static_cast<double>(ls.size())) / diag},
       {"flipped_triangles",
        flipped_triangles(grbf_shell.positions, result_shell.positions, result_shell.triangles)},
+      {"flipped_before_untangle", r.untangle.flipped_before},
+      {"flipped_vs_source", flipped_triangles(submesh(source.mesh, shell).positions, result_shell.positions,
+                                              result_shell.triangles)},
+      {"untangle_rounds", r.untangle.rounds},
+      {"untangle_moved_vertices", r.untangle.moved_vertices},
+      {"untangle_sheets_left", r.untangle.sheets_left},
       {"min_triangle_quality", triangle_quality(result_shell.positions, result_shell.triangles).minCoeff()},
       {"iterations", static_cast<int>(r.steps.size())},
       {"seconds_geodesic", r.seconds_geodesic},
       {"seconds_grbf", r.seconds_grbf},
       {"seconds_optimize", r.seconds_optimize},
+      {"seconds_untangle", r.seconds_untangle},
       {"seconds_total", r.seconds_total},
       {"seconds_command", seconds_since(start)}};
   if (!args.report.empty()) write_report(report, args.report);
@@ -130,6 +139,8 @@ void add_remesh_command(CLI::App& app) {
   cmd->add_option("--write-grbf", args->write_grbf, "also write the G-RBF-only result");
   cmd->add_option("--picture", args->picture,
                   "write source / G-RBF / optimized / target (front, side) as PNG");
+  cmd->add_flag("--no-untangle", args->no_untangle,
+                "skip the local untangling of triangles the optimization turned over (for comparison)");
   cmd->callback([args] { run_remesh(*args); });
 }
 

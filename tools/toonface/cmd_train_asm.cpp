@@ -21,6 +21,7 @@ void add_train_asm_command(CLI::App& app) {
     unsigned seed = 1;
     int threads = 2;
     float ridge = 0.1f;
+    float box_rotation = 0.08f;
     bool no_mirror = false;
   };
   auto args = std::make_shared<Args>();
@@ -36,6 +37,8 @@ void add_train_asm_command(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "random seed (training is deterministic for a seed)");
   cmd->add_option("--threads", args->threads, "worker threads");
   cmd->add_option("--ridge", args->ridge, "ridge regularization (relative)");
+  cmd->add_option("--box-rotation", args->box_rotation,
+                  "rotation jitter (radians, sd) of the training starts from the detector box");
   cmd->add_flag("--no-mirror", args->no_mirror, "no mirroring augmentation");
   cmd->callback([args] {
     auto start = std::chrono::steady_clock::now();
@@ -68,6 +71,7 @@ void add_train_asm_command(CLI::App& app) {
     options.threads = args->threads;
     options.ridge = args->ridge;
     options.mirror = !args->no_mirror;
+    options.box_rotation_sd = args->box_rotation;
     ActiveShapeModel model = ActiveShapeModel::train(faces, options);
     model.save(args->output);
     std::printf("train-asm: wrote %s (%zu faces, %.1f s)\n", args->output.c_str(), faces.size(),

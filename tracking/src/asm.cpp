@@ -156,19 +156,59 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
   return result;
 }
 
-FitResult ActiveShapeModel::fit(const cv::Mat& image, const cv::Rect2f& box) const {
+PhotoFit ActiveShapeModel::fit_photo(const cv::Mat& image, const cv::Rect2f& box,
+                                     const BoxStart& start) const {
   check_image(image);
   if (!(box.width > 1 && box.height > 1)) throw std::invalid_argument("empty face box");
   // Fits the face and its mirror image (the model was trained on both) and averages the two: the
-  // errors of the two searches are partly independent, so the average is more accurate. Tracking
-  // (fit_from) runs one search only.
-  Landmarks start = start_shape(box);
-  FitResult direct = search_impl(image, false, start, 0, nullptr);
-  FitResult mirrored = search_impl(image, true, mirror_landmarks(start, image.cols), 0, nullptr);
-  FitResult result;
-  result.landmarks = 0.5f * (direct.landmarks + mirror_landmarks(mirrored.landmarks, image.cols));
-  result.quality = 0.5f * (direct.quality + mirrored.quality);
-  return result;
+  // errors of the two searches are partly independent, so the average is more accurate.
+  Landmarks from = detail::box_start(pdm_, box, box_scale_ * start.scale, box_dx_ + start.dx,
+                                     box_dy_ + start.dy, start.rotation);
+  FitResult direct = search_impl(image, false, from, 0, nullptr);
+  FitResult mirrored = search_impl(image, true, mirror_landmarks(from, image.cols), 0, nullptr);
+  Landmarks back = mirror_landmarks(mirrored.landmarks, image.cols);
+  PhotoFit out;
+  out.start = start;
+  out.fit.landmarks = 0.5f * (direct.landmarks + back);
+  out.fit.quality = 0.5f * (direct.quality + mirrored.quality);
+  out.quality_direct = direct.quality;
+  out.quality_mirrored = mirrored.quality;
+  float iod = interocular_distance(out.fit.landmarks);
+  out.disagreement = iod > 0 ? (direct.landmarks - back).rowwise().norm().mean() / iod : 1.f;
+  return out;
+}
+
+float photo_fit_cost(const PhotoFit& fit, float disagreement_weight) {
+  return (1.f - fit.fit.quality) + disagreement_weight * fit.disagreement / 0.08f;
+}
+
+void ActiveShapeModel::set_box_starts(std::vector<BoxStart> starts) {
+  if (starts.empty()) throw std::invalid_argument("ASM: at least one box start is needed");
+  box_starts_ = std::move(starts);
+}
+
+FitResult ActiveShapeModel::fit(const cv::Mat& image, const cv::Rect2f& box) const {
+  // Several starts, chosen by the model's own cost: a single start from a detector box sometimes
+  // falls into a wrong minimum (turned or profile faces, boxes off the face). Tracking (fit_from)
+  // runs one search only.
+  PhotoFit best;
+  float best_cost = 0.f;
+  for (size_t i = 0; i < box_starts_.size(); ++i) {
+    PhotoFit candidate = fit_photo(image, box, box_starts_[i]);
+    float cost = photo_fit_cost(candidate, disagreement_weight_);
+    if (i == 0 || cost < best_cost) {
+      best = candidate;
+      best_cost = cost;
+    }
+  }
+  return best.fit;
+}
+
+std::vector<BoxStart> default_box_starts() {
+  // The box prior and the same start turned by +-0.225 rad (13 degrees): chosen on the validation
+  // split (docs/notes-tracking.md, session 3), where it cut the failures from 6 to 3 of 121 for every
+  // disagreement weight from 0.25 to 2; scaled and shifted starts were less consistent.
+  return {BoxStart{}, BoxStart{1.f, 0.f, 0.f, -0.225f}, BoxStart{1.f, 0.f, 0.f, 0.225f}};
 }
 
 FitResult ActiveShapeModel::fit_from(const cv::Mat& image, const Landmarks& start) const {

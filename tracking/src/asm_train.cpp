@@ -163,7 +163,7 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
         float side = 0.5f * (b.width + b.height);
         float sc = model.box_scale_ * std::exp(0.05f * normal(rng));
         float dx = model.box_dx_ + 0.04f * normal(rng), dy = model.box_dy_ + 0.04f * normal(rng);
-        float rot = 0.08f * normal(rng);
+        float rot = opt.box_rotation_sd * normal(rng);
         (void)side;
         start = detail::box_start(pdm, b, sc, dx, dy, rot);
       } else {

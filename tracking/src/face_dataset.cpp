@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <stdexcept>
+#include <string>
 
 namespace fs = std::filesystem;
 
@@ -29,12 +30,18 @@ std::vector<FaceFile> list_face_files(const std::string& dir) {
 }
 
 std::vector<FaceFile> select_faces(const std::vector<std::string>& dirs, FaceSplit split, int holdout_every) {
+  if (split == FaceSplit::validation && (holdout_every < 4 || holdout_every % 2 != 0))
+    throw std::invalid_argument("the validation split needs an even --holdout-every of at least 4, not " +
+                                std::to_string(holdout_every));
   std::vector<FaceFile> out;
   for (const std::string& dir : dirs) {
     std::vector<FaceFile> faces = list_face_files(dir);
     for (size_t i = 0; i < faces.size(); ++i) {
-      bool held = holdout_every > 0 && static_cast<int>(i % holdout_every) == holdout_every - 1;
-      if (split == FaceSplit::all || (split == FaceSplit::holdout) == held) out.push_back(faces[i]);
+      const int r = holdout_every > 0 ? static_cast<int>(i % holdout_every) : -1;
+      const bool held = r == holdout_every - 1;
+      bool take = split == FaceSplit::all || (split == FaceSplit::holdout) == held;
+      if (split == FaceSplit::validation) take = r == holdout_every / 2 - 1;
+      if (take) out.push_back(faces[i]);
     }
   }
   return out;

@@ -6,6 +6,7 @@
 #include <avatar/mesh.h>
 #include <avatar/mesh_optimization.h>
 #include <avatar/rbf_deformation.h>
+#include <avatar/untangle.h>
 
 #include <vector>
 
@@ -16,6 +17,9 @@ struct RemeshOptions {
   RbfOptions rbf;
   bool optimize = true;  ///< false: the G-RBF result only
   OptimizationOptions optimization;
+  /// After the optimization: the triangles it turned over against the G-RBF result (where the
+  /// closest-point terms crush detail: ears, lips, nostrils) are untangled locally, keeping the fit.
+  UntangleOptions untangle;
   /// Welding tolerance for the source (relative to its diagonal): UV seams split vertices, and the
   /// geodesics and the optimization need the welded surface.
   double weld_tolerance = 1e-6;
@@ -28,7 +32,9 @@ struct RemeshResult {
   std::vector<int> shell;  ///< source vertices on the shell (the welded component holding the features)
   Mesh target_shell;       ///< the target's welded components holding its features (what was fitted)
   std::vector<OptimizationStep> steps;
-  double seconds_geodesic = 0, seconds_grbf = 0, seconds_optimize = 0, seconds_total = 0;
+  UntangleReport untangle;  ///< flipped before / after the untangling (on the welded shell)
+  double seconds_geodesic = 0, seconds_grbf = 0, seconds_optimize = 0, seconds_untangle = 0,
+         seconds_total = 0;
 };
 
 /// \brief Remeshes \p source onto \p target.

@@ -10,10 +10,13 @@
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace toonface {
+
+class SoftRasterizer;
 
 /// \brief A rigid head pose, as the solver estimates it.
 ///
@@ -34,6 +37,22 @@ struct RenderPose {
 /// \brief R = Ry(yaw) * Rx(pitch) * Rz(roll) (see RenderPose).
 Eigen::Matrix3d rotation_matrix(const RenderPose& pose);
 
+/// \brief Which rasterizer draws the frames.
+enum class RenderBackend {
+  /// RigRenderer's own CPU rasterizer: the same picture as gl (tested against it), each visible pixel
+  /// shaded once (SSE2, four pixels at a time), no GL calls per frame. On this machine's llvmpipe it
+  /// costs about 20% less CPU per frame than gl (bench_render BM_RenderTrackedLike).
+  cpu,
+  /// The GL context's driver (the shader in rig_renderer.cpp), read back with glReadPixels; the better
+  /// choice on a real GPU.
+  gl,
+};
+
+/// \brief The backend RenderOptions starts with: cpu, or what the environment variable
+/// TOONFACE_RENDER_BACKEND says (cpu or gl; for A/B measurements of the commands).
+/// \throw std::invalid_argument if TOONFACE_RENDER_BACKEND is set to something else.
+RenderBackend default_render_backend();
+
 /// \brief How RigRenderer draws.
 struct RenderOptions {
   int width = 400;  ///< output image size in pixels
@@ -46,6 +65,11 @@ struct RenderOptions {
   /// Which parts each expression reveals is learnt at construction from ID renders (see
   /// RigRenderer); false draws every triangle (for comparisons).
   bool skip_hidden_parts = true;
+  RenderBackend backend = default_render_backend();  ///< also draws the hidden-part probes
+  /// cpu backend: threads drawing horizontal bands of the frame at once (the calling thread + workers
+  /// started per frame). 1 (default): measured cheapest here, in CPU and, on the shared 2-core
+  /// machine, in wall time; 2 may lower the wall time on an idle multi-core machine.
+  int cpu_threads = 1;
   float outline_px = 2.0f;                      ///< ink line width at height 300 (scales with height)
   cv::Vec3f base_color{0.98f, 0.80f, 0.66f};    ///< RGB 0..1, for rigs without a texture
   Eigen::Vector3d light = {-0.45, 0.55, 0.70};  ///< direction towards the key light, camera space
@@ -61,8 +85,8 @@ struct RenderOverlay {
 /// \brief Milliseconds the last render() spent per step.
 struct RenderTimings {
   double blend_ms = 0;      ///< CPU: blendshapes, normals, upload (0 when the weights did not change)
-  double draw_ms = 0;       ///< GL: issuing the draws
-  double readback_ms = 0;   ///< GL: finishing the frame, copying it out (llvmpipe draws here), inking it
+  double draw_ms = 0;       ///< GL: issuing the draws; cpu backend: rasterizing and shading
+  double readback_ms = 0;   ///< GL: finishing the frame, copying it out (llvmpipe draws here); + inking it
   double overlay_ms = 0;    ///< CPU: inset and text
   int triangles_drawn = 0;  ///< triangles submitted (hidden parts skipped)
 };
@@ -70,7 +94,10 @@ struct RenderTimings {
 /// \brief Draws one BlendshapeRig, frame after frame, for weight vectors and head poses.
 ///
 /// Represents: the GPU copy of a rig (buffers, texture, shaders, an offscreen framebuffer) plus a CPU
-/// blender that applies the weights (sparse deltas) and recomputes normals across UV seams.
+/// blender that applies the weights (sparse deltas) and recomputes normals across UV seams. With
+/// RenderBackend::cpu (the default) frames and probes are drawn by a CPU rasterizer (render/src/
+/// soft_rasterizer.h: visibility buffer, then each visible pixel shaded once with the same toon ramp)
+/// and render() makes no GL call; the GL objects are still made, so that gl can be chosen per renderer.
 /// Hidden parts: the rig's connected pieces (welded across seams) that no neutral view shows (the boy's
 /// teeth, gums, tongue: 56% of its triangles) are drawn only when the weights may reveal them. At
 /// construction ID renders of single expressions (weights 1/8 .. 1, five head poses) learn, per hidden
@@ -108,6 +135,7 @@ class RigRenderer {
   int hidden_part_count() const { return static_cast<int>(hidden_.size()); }
   int part_count() const { return part_first_.empty() ? 0 : static_cast<int>(part_first_.size()) - 1; }
   bool textured() const { return texture_ != 0; }
+  RenderBackend backend() const { return options_.backend; }
   const RenderTimings& last_timings() const { return timings_; }
 
  private:
@@ -124,6 +152,9 @@ class RigRenderer {
   void find_parts();
   void learn_hidden_parts();
   std::vector<int> probe_visible(const Eigen::VectorXd& weights, const RenderPose& pose);
+  std::vector<int> probe_visible_cpu(const Eigen::VectorXd& weights, const RenderPose& pose);
+  std::vector<char> parts_to_draw(const Eigen::VectorXd& weights, const RenderPose& pose) const;
+  cv::Mat render_cpu(const Eigen::VectorXd& weights, const RenderPose& pose);
   bool needs_part(size_t hidden, const Eigen::VectorXd& weights) const;
   Eigen::Matrix4f model_view_matrix(const RenderPose& pose) const;
   Eigen::Matrix4f projection_matrix() const;
@@ -137,6 +168,7 @@ class RigRenderer {
   std::vector<float> base_;          // neutral + identity, what the expressions add to
   std::vector<float> positions_;     // current blended positions, 3 per vertex
   std::vector<float> vertex_data_;   // interleaved position + normal for the GPU, 6 per vertex
+  std::vector<float> uvs_;           // 2 per vertex (t flipped as uploaded), empty without uvs
   std::vector<SparseShape> shapes_;  // expressions
   std::vector<SparseShape> identities_;
   std::vector<std::uint32_t> triangles_;
@@ -145,6 +177,7 @@ class RigRenderer {
   Eigen::VectorXd last_weights_;
   // Pieces: triangles are sorted by piece; piece k is triangles [part_first_[k], part_first_[k + 1]).
   std::vector<int> part_first_;
+  std::vector<int> triangle_part_;  // piece of each (sorted) triangle
   struct HiddenPart {
     int part;                                      // index into the pieces
     std::vector<std::pair<int, float>> revealers;  // (expression, largest weight still hiding it)
@@ -163,6 +196,7 @@ class RigRenderer {
   unsigned toon_program_ = 0, id_program_ = 0;
   unsigned fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;  // the offscreen target
   cv::Mat depth_;                                   // read-back depth (inside the head's box)
+  std::unique_ptr<SoftRasterizer> soft_;            // the cpu backend's target
   RenderTimings timings_;
 };
 

@@ -86,9 +86,10 @@ struct AsmStage {
 /// Options for training an ASM.
 struct AsmTrainOptions {
   float variance_kept = 0.98f;
-  int starts_per_face = 8;  ///< perturbed starting shapes per (face, mirror) sample
-  bool mirror = true;       ///< augment by horizontal mirroring (iBUG permutation)
-  float ridge = 0.1f;       ///< ridge strength, relative to the mean descriptor energy
+  int starts_per_face = 8;        ///< perturbed starting shapes per (face, mirror) sample
+  bool mirror = true;             ///< augment by horizontal mirroring (iBUG permutation)
+  float box_rotation_sd = 0.08f;  ///< rotation jitter (radians, sd) of the starts from the detector box
+  float ridge = 0.1f;             ///< ridge strength, relative to the mean descriptor energy
   unsigned seed = 1;
   int threads = 2;
   std::vector<AsmStage> stages;  ///< empty = the default coarse-to-fine schedule
@@ -103,6 +104,33 @@ struct AsmTrainingFace {
   cv::Rect2f detection;
 };
 
+/// One start of a photo fit (fit() from a detector box): the box prior's mean shape scaled by
+/// `scale`, its centre shifted by (dx, dy) box sides and turned by `rotation` radians.
+struct BoxStart {
+  float scale = 1.f, dx = 0.f, dy = 0.f, rotation = 0.f;
+};
+
+/// A photo fit from one start: the two searches (the image and its mirror image) and their average.
+struct PhotoFit {
+  BoxStart start;
+  FitResult fit;  ///< the average of the two searches' shapes; quality = the mean of theirs
+  float quality_direct = 0.f, quality_mirrored = 0.f;
+  /// NME between the two searches' shapes. A search caught in a wrong minimum rarely finds the same
+  /// wrong shape in the mirror image, so a large disagreement marks a bad fit.
+  float disagreement = 0.f;
+};
+
+/// \brief The model's own cost of a photo fit (lower is better, no ground truth): the missing quality
+/// plus \p disagreement_weight times the disagreement (in NME units, 0.08 = a failed fit's error).
+float photo_fit_cost(const PhotoFit& fit, float disagreement_weight);
+
+/// \brief The starts fit() tries by default: the box prior and a few scaled, shifted and turned
+/// copies of it (chosen on a validation split of the training faces, docs/notes-tracking.md).
+std::vector<BoxStart> default_box_starts();
+
+/// The default disagreement weight of fit()'s choice (chosen with default_box_starts()).
+inline constexpr float kDefaultDisagreementWeight = 1.f;
+
 /// The Active Shape Model landmark fitter. Loaded once, then answers fits from any thread.
 class ActiveShapeModel final : public LandmarkFitter {
  public:
@@ -114,6 +142,9 @@ class ActiveShapeModel final : public LandmarkFitter {
   /// \brief Writes the model. \throw std::runtime_error if the file cannot be written.
   void save(const std::string& path) const;
 
+  /// \brief Fits a photo's face from a detector box: a photo fit (fit_photo) from every start of
+  /// box_starts(), keeping the one of lowest photo_fit_cost(). Tracking (fit_from) is not affected.
+  /// \throw std::invalid_argument for an empty or non-8-bit image or an empty box.
   FitResult fit(const cv::Mat& image, const cv::Rect2f& box) const override;
   FitResult fit_from(const cv::Mat& image, const Landmarks& start) const override;
   float lost_quality() const override { return 0.5f; }
@@ -121,6 +152,15 @@ class ActiveShapeModel final : public LandmarkFitter {
 
   /// \brief The starting shape the model places in a detector box.
   Landmarks start_shape(const cv::Rect2f& box) const;
+  /// \brief The searches of the image and of its mirror image from one start in \p box, averaged.
+  /// \throw std::invalid_argument for an empty or non-8-bit image or an empty box.
+  PhotoFit fit_photo(const cv::Mat& image, const cv::Rect2f& box, const BoxStart& start = {}) const;
+  /// The starts fit() tries (default: default_box_starts()). \pre non-empty.
+  const std::vector<BoxStart>& box_starts() const { return box_starts_; }
+  void set_box_starts(std::vector<BoxStart> starts);
+  /// The disagreement weight of fit()'s choice among its starts (photo_fit_cost).
+  float disagreement_weight() const { return disagreement_weight_; }
+  void set_disagreement_weight(float weight) { disagreement_weight_ = weight; }
   /// \brief Runs the search from \p start through stages [first_stage, end).
   FitResult search(const cv::Mat& image, const Landmarks& start, int first_stage = 0) const;
 
@@ -150,6 +190,8 @@ class ActiveShapeModel final : public LandmarkFitter {
   float quality_bias_ = 0.f;
   int tracking_first_stage_ = 1;
   bool reuse_frames_ = true;
+  std::vector<BoxStart> box_starts_ = default_box_starts();
+  float disagreement_weight_ = kDefaultDisagreementWeight;
 };
 
 /// \brief The default path of the committed model (tracking/models/asm68.tfasm in the source tree).

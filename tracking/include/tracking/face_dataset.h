@@ -17,14 +17,18 @@ struct FaceFile {
 /// \throw std::runtime_error if \p dir is not a folder or holds no annotated photo.
 std::vector<FaceFile> list_face_files(const std::string& dir);
 
-/// Which part of a folder's sorted list to take.
-enum class FaceSplit { all, train, holdout };
+/// Which part of a folder's sorted list to take. `validation` is carved from the training faces for
+/// tuning choices without touching the held-out ones: the faces at index i % holdout_every ==
+/// holdout_every / 2 - 1 (4, 14, 24... for 10). `train-asm --holdout-every 5` trains without both
+/// (indices 4 and 9 mod 10), which is how the validation model is made (docs/notes-tracking.md).
+enum class FaceSplit { all, train, holdout, validation };
 
 /// Every holdout_every-th face of each folder (by sorted name: indices 9, 19, 29... for 10) is held out
 /// for validation and never used for training.
 inline constexpr int kHoldoutEvery = 10;
 
 /// \brief The faces of \p dirs (each listed by list_face_files) in \p split.
+/// \throw std::invalid_argument for the validation split with an odd or too small holdout_every.
 std::vector<FaceFile> select_faces(const std::vector<std::string>& dirs, FaceSplit split,
                                    int holdout_every = kHoldoutEvery);
 
