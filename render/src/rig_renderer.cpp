@@ -135,6 +135,24 @@ void check_rig(const BlendshapeRig& rig) {
     throw std::invalid_argument(what + ": texture is not width x height RGBA");
 }
 
+/// Calls \p draw_run(first_triangle, count) once per run of consecutive parts that are drawn (\p draw
+/// has one flag per part, \p part_first the parts' first triangles and the total at the end), so that
+/// each run is one draw call.
+template <class F>
+void for_each_drawn_run(const std::vector<char>& draw, const std::vector<int>& part_first, F&& draw_run) {
+  const int parts = static_cast<int>(draw.size());
+  for (int k = 0; k < parts;) {
+    if (!draw[size_t(k)]) {
+      ++k;
+      continue;
+    }
+    int end = k + 1;
+    while (end < parts && draw[size_t(end)]) ++end;
+    draw_run(part_first[size_t(k)], part_first[size_t(end)] - part_first[size_t(k)]);
+    k = end;
+  }
+}
+
 }  // namespace
 
 RenderBackend default_render_backend() {
@@ -623,19 +641,10 @@ cv::Mat RigRenderer::render_cpu(const Eigen::VectorXd& weights, const RenderPose
   const Eigen::Matrix4f mv = model_view_matrix(pose), projection = projection_matrix();
   soft_->begin(vertex_data_.data(), uvs_.empty() ? nullptr : uvs_.data(), static_cast<int>(weld_.size()),
                triangles_.data(), mv, projection);
-  const std::vector<char> draw = parts_to_draw(weights, pose);
-  for (int k = 0; k < part_count();) {  // contiguous drawn pieces in one call
-    if (!draw[size_t(k)]) {
-      ++k;
-      continue;
-    }
-    int end = k + 1;
-    while (end < part_count() && draw[size_t(end)]) ++end;
-    const int first = part_first_[size_t(k)], count = part_first_[size_t(end)] - first;
+  for_each_drawn_run(parts_to_draw(weights, pose), part_first_, [&](int first, int count) {
     soft_->draw(first, count);
     timings_.triangles_drawn += count;
-    k = end;
-  }
+  });
   SoftShading shading;
   shading.light = options_.light.normalized().cast<float>();
   shading.base_color = options_.base_color;
@@ -710,20 +719,11 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& po
   glUniform1i(gl::uniform(toon_program_, "textured"), texture_ != 0);
   glUniform3fv(gl::uniform(toon_program_, "base_color"), 1, base_color);
   glUniform3f(gl::uniform(toon_program_, "light"), light.x(), light.y(), light.z());
-  const std::vector<char> draw = parts_to_draw(weights, pose);
-  for (int k = 0; k < part_count();) {
-    if (!draw[size_t(k)]) {
-      ++k;
-      continue;
-    }
-    int end = k + 1;
-    while (end < part_count() && draw[size_t(end)]) ++end;
-    const int first = part_first_[size_t(k)], count = part_first_[size_t(end)] - first;
+  for_each_drawn_run(parts_to_draw(weights, pose), part_first_, [&](int first, int count) {
     glDrawElements(GL_TRIANGLES, 3 * count, GL_UNSIGNED_INT,
                    reinterpret_cast<void*>(3 * size_t(first) * sizeof(std::uint32_t)));
     timings_.triangles_drawn += count;
-    k = end;
-  }
+  });
   glBindVertexArray(0);
   glFrontFace(GL_CCW);
   glDisable(GL_CULL_FACE);

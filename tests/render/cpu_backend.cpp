@@ -4,6 +4,7 @@
 #include <render/gl_context.h>
 #include <render/rig_renderer.h>
 
+#include "render_helpers.h"
 #include "test_data.h"
 #include "test_rigs.h"
 
@@ -22,18 +23,8 @@ using namespace toonface;
 
 namespace {
 
-HeadlessGlContext& context() {
-  static HeadlessGlContext gl;
-  return gl;
-}
-
-cv::Mat foreground(const cv::Mat& image, const cv::Vec3b& background) {
-  cv::Mat diff;
-  cv::absdiff(image, cv::Scalar(background[0], background[1], background[2]), diff);
-  cv::Mat gray;
-  cv::transform(diff, gray, cv::Matx13f(1, 1, 1));
-  return gray > 30;
-}
+HeadlessGlContext& context() { return test::gl_context(); }
+using test::foreground;
 
 struct Comparison {
   double mean_abs = 0;        // per channel, 0..255

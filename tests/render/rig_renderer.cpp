@@ -2,6 +2,7 @@
 #include <render/gl_context.h>
 #include <render/rig_renderer.h>
 
+#include "render_helpers.h"
 #include "test_data.h"
 #include "test_rigs.h"
 
@@ -18,20 +19,8 @@ using namespace toonface;
 
 namespace {
 
-// One context for the whole file: creating EGL contexts is the slow part.
-HeadlessGlContext& context() {
-  static HeadlessGlContext gl;
-  return gl;
-}
-
-// Pixels that differ from the background by more than a little.
-cv::Mat foreground(const cv::Mat& image, const cv::Vec3b& background) {
-  cv::Mat diff;
-  cv::absdiff(image, cv::Scalar(background[0], background[1], background[2]), diff);
-  cv::Mat gray;
-  cv::transform(diff, gray, cv::Matx13f(1, 1, 1));
-  return gray > 30;
-}
+HeadlessGlContext& context() { return test::gl_context(); }
+using test::foreground;
 
 cv::Point2d centroid(const cv::Mat& mask) {
   cv::Moments m = cv::moments(mask, true);
