@@ -6,6 +6,8 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 
+#include <opencv2/core.hpp>
+
 #include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
@@ -154,6 +156,19 @@ void GlWindow::show(const cv::Mat& bgr) {
 }
 
 void GlWindow::swap_buffers() { glfwSwapBuffers(window_); }
+
+cv::Mat GlWindow::read_back_buffer() {
+  make_current();
+  const cv::Size size = framebuffer_size();
+  cv::Mat bgr(size, CV_8UC3);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, size.width, size.height, GL_BGR, GL_UNSIGNED_BYTE, bgr.data);
+  gl::check_error("GlWindow::read_back_buffer");
+  cv::flip(bgr, bgr, 0);  // GL rows run bottom-up
+  return bgr;
+}
 
 void GlWindow::set_title(const std::string& title) { glfwSetWindowTitle(window_, title.c_str()); }
 

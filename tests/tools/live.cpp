@@ -4,6 +4,7 @@
 #include "run_command.h"
 #include "test_data.h"
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -16,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace {
 
@@ -108,4 +110,66 @@ TEST(Live, WindowUnderXvfb) {
   nlohmann::json report = nlohmann::json::parse(std::ifstream(dir + "/r.json"));
   EXPECT_TRUE(report["window"].get<bool>());
   EXPECT_GE(report["frames"].get<int>(), 1);
+}
+
+TEST(Live, SettingsPanelUnderXvfb) {
+  TOONFACE_REQUIRE_DATA("video/cap13_edit2.webm");
+  if (!std::filesystem::exists("/usr/bin/xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed";
+  const std::string dir = toonface::test::scratch_dir("live_panel");
+  const std::string clip = short_clip(dir, 10);
+  const CommandResult r = run("xvfb-run -a -s '-screen 0 1280x720x24'",
+                              "live --video " + clip + " --avatar cartoon --panel --gain 1.5 --screenshot " +
+                                  dir + "/shot.png --report " + dir + "/r.json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  nlohmann::json report = nlohmann::json::parse(std::ifstream(dir + "/r.json"));
+  EXPECT_TRUE(report["window"].get<bool>());
+  EXPECT_TRUE(report["panel"].get<bool>());
+  EXPECT_GE(report["frames"].get<int>(), 1);
+  EXPECT_EQ(report["frames"].get<int>() + report["frames_dropped"].get<int>(), 10) << r.output;
+  // The screenshot is the whole window (the 400x300 clip beside the 400x300 avatar, scaled 3/2); the
+  // panel's dark background covers its top left corner, where the camera frame alone is brighter.
+  const cv::Mat shot = cv::imread(dir + "/shot.png");
+  ASSERT_FALSE(shot.empty()) << r.output;
+  EXPECT_EQ(shot.cols, 1200);
+  EXPECT_EQ(shot.rows, 450);
+  const double panel_mean = cv::mean(shot(cv::Rect(20, 200, 100, 100)))[0];
+  const double camera_mean = cv::mean(shot(cv::Rect(400, 200, 100, 100)))[0];
+  EXPECT_LT(panel_mean, camera_mean) << "panel " << panel_mean << ", camera " << camera_mean;
+}
+
+TEST(Live, ScreenshotNeedsTheWindow) {
+  const CommandResult r = run("", "live --headless --video /nonexistent.avi --screenshot x.png");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("--screenshot needs the window"), std::string::npos) << r.output;
+}
+
+// The settings reach the weights: with --gain 0 (the panel's gain slider at 0) every blendshape column
+// of the weights CSV is 0, while gain 1 moves some on the same clip.
+TEST(Live, GainReachesTheWeights) {
+  TOONFACE_REQUIRE_DATA("video/cap13_edit2.webm");
+  const std::string dir = toonface::test::scratch_dir("live_gain");
+  const std::string clip = short_clip(dir, 12);
+  auto max_weight = [&](const std::string& gain) {
+    const std::string csv = dir + "/w" + gain + ".csv";
+    const CommandResult r =
+        run("EGL_PLATFORM=surfaceless",
+            "live --headless --video " + clip + " --avatar cartoon --gain " + gain + " --weights " + csv);
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);  // header
+    double best = 0;
+    int rows = 0;
+    while (std::getline(in, line)) {
+      std::stringstream fields(line);
+      std::string field;
+      for (int column = 0; std::getline(fields, field, ','); ++column)
+        if (column >= 2 && column < 2 + 52) best = std::max(best, std::stod(field));
+      ++rows;
+    }
+    EXPECT_GE(rows, 1);
+    return best;
+  };
+  EXPECT_EQ(max_weight("0"), 0.0);
+  EXPECT_GT(max_weight("1"), 0.0);
 }

@@ -3,9 +3,11 @@
 // camera into a window (or headless), optionally records, and measures the latency from a frame's
 // arrival to its rendered avatar.
 //
-// Keys: q / Esc quit, space pause, c recalibrate the neutral face, r start / stop recording.
+// Keys: q / Esc quit, space pause, c recalibrate the neutral face, r start / stop recording, o overlay
+// on / off, p / Tab the settings panel (Dear ImGui: weights filter, gain, the weights as bars).
 #include "commands.h"
 #include "common.h"
+#include "live_settings.h"
 #include "pipeline.h"
 #include "replay_output.h"
 #include "sigint_guard.h"
@@ -13,9 +15,12 @@
 #include <capture/capture_thread.h>
 #include <capture/v4l2_camera_source.h>
 #include <capture/video_file_source.h>
+#include <render/debug_panel.h>
 #include <render/gl_context.h>
 #include <render/overlay.h>
 #include <tracking/weights_csv.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -49,8 +54,9 @@ nlohmann::json stage_json(const std::vector<double>& ms) {
 
 void add_live_command(CLI::App& app) {
   struct Args {
-    std::string device, video, avatar, record, weights, tracker = "asm", data, report;
-    bool headless = false;
+    std::string device, video, avatar, record, weights, tracker = "asm", data, report, screenshot;
+    bool headless = false, panel = false;
+    float gain = 1.0f;
     long max_frames = 0;
   };
   auto args = std::make_shared<Args>();
@@ -69,7 +75,16 @@ void add_live_command(CLI::App& app) {
       ->check(CLI::IsMember({"asm", "dlib"}));
   cmd->add_option("--data", args->data, "data folder (default: $TOONFACE_DATA or ../shared/data)");
   cmd->add_option("--report", args->report, "JSON report to write (fps, latency, stages)");
+  cmd->add_flag("--panel", args->panel, "show the settings panel from the start (p / Tab toggles it)");
+  cmd->add_option("--gain", args->gain, "global expression gain (the panel's slider)")
+      ->check(CLI::Range(double(panel_limits::gain_lo), double(panel_limits::gain_hi)));
+  cmd->add_option("--screenshot", args->screenshot, "PNG of the window (frame and panel) at the end")
+      ->check([](const std::string& p) {
+        return fs::path(p).extension() == ".png" ? std::string() : "the screenshot must be a .png";
+      });
   cmd->callback([args] {
+    if (!args->screenshot.empty() && args->headless)
+      throw std::runtime_error("--screenshot needs the window (drop --headless)");
     // The camera first: without one there is nothing to do, say so before any slow setup.
     std::unique_ptr<FrameSource> source;
     std::string source_name;
@@ -108,6 +123,18 @@ void add_live_command(CLI::App& app) {
     if (window_wanted)
       window = std::make_unique<GlWindow>(WindowOptions{composed.width * 3 / 2, composed.height * 3 / 2,
                                                         "toonface live: " + avatar.rig.name});
+    std::unique_ptr<DebugPanel> panel;
+    if (window) {
+      panel = std::make_unique<DebugPanel>(*window);
+      panel->set_visible(args->panel);
+    }
+    PanelSettings settings;
+    settings.gain = args->gain;
+    LiveWeights live_weights;
+    const std::vector<std::string> panel_names(arkit_names().begin(), arkit_names().end());
+    std::vector<float> panel_values(panel_names.size(), 0.0f);
+    std::vector<std::string> panel_status;
+    const std::string avatar_line = "avatar: " + avatar.rig.name;
     std::unique_ptr<ReplayOutput> output =
         window ? std::make_unique<ReplayOutput>(*window, avatar.rig, args->record, fps, true,
                                                 std::vector<std::string>{"avatar: " + avatar.rig.name})
@@ -133,7 +160,14 @@ void add_live_command(CLI::App& app) {
         if (key == keys::space) paused = !paused;
         if (key == 'C') recalibrate = true;
         if (key == 'R') toggle_recording = true;
+        if (key == 'O') settings.overlay = !settings.overlay;
+        if (key == 'P' || key == keys::tab) panel->toggle();
       });
+    // The frame, then the panel over it, into the back buffer (the caller swaps).
+    auto draw_window = [&](const cv::Mat& image) {
+      window->show(image);
+      panel->draw(settings, panel_names, panel_values, panel_status);
+    };
     const std::string record_base = args->record.empty() ? "toonface-live.mp4" : args->record;
     int take = args->record.empty() ? 0 : 1;
 
@@ -166,32 +200,39 @@ void add_live_command(CLI::App& app) {
       if (!frame) {
         if (capture.done()) break;
         if (window && !shown.empty()) {  // keep the window responsive (and repainted) between frames
-          window->show(shown);
+          draw_window(shown);
           window->swap_buffers();
         }
         continue;
       }
       if (paused) continue;  // frames keep arriving and are dropped: resuming shows the newest
 
-      const PipelineFrame pf = pipeline.process(frame->image, frame->timestamp_s);
+      PipelineFrame pf = pipeline.process(frame->image, frame->timestamp_s);
+      // The panel's filter and gain, live: on the ARKit weights, then through the avatar's drive table.
+      pf.arkit = live_weights.apply(pf.arkit, frame->timestamp_s, settings);
+      pf.avatar_weights = drive_weights(avatar, pf.arkit);
+      for (size_t k = 0; k < panel_values.size(); ++k) panel_values[k] = static_cast<float>(pf.arkit[k]);
       ms_track.push_back(pf.track_ms);
       ms_solve.push_back(pf.solve_ms);
       tracked += pf.tracked;
       auto t = Clock::now();
       std::vector<std::string>& text = output->text();
-      text.resize(1);
       char line[96];
       std::snprintf(line, sizeof line, "fps %.1f  latency %.1f ms%s", shown_fps,
                     ms_latency.empty() ? 0.0 : ms_latency.back(), output->recording() ? "  REC" : "");
-      text.push_back(line);
-      const cv::Mat& composed_frame = output->render(pf.avatar_weights, pf.pose, frame->image, pf.landmarks);
+      panel_status = {avatar_line, line, pf.tracked ? "face tracked" : "face lost"};
+      text.clear();
+      if (settings.overlay) text = {avatar_line, line};
+      const cv::Mat& composed_frame =
+          output->render(pf.avatar_weights, pf.pose, frame->image,
+                         settings.overlay ? pf.landmarks : std::vector<cv::Point2f>{});
       const auto rendered = Clock::now();
       ms_render.push_back(std::chrono::duration<double, std::milli>(rendered - t).count());
       ms_latency.push_back(ms_between(frame->arrival, rendered));
       if (window) {
         t = Clock::now();
         shown = composed_frame;
-        window->show(shown);
+        draw_window(shown);
         window->swap_buffers();
         ms_display.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t).count());
       }
@@ -208,6 +249,16 @@ void add_live_command(CLI::App& app) {
       }
     }
     const double loop_s = seconds_since(loop_start);
+    if (!args->screenshot.empty()) {
+      if (shown.empty()) throw std::runtime_error("no frame was shown: no screenshot written");
+      draw_window(shown);
+      draw_window(shown);  // ImGui lays a new window out over two frames
+      const cv::Mat screen = window->read_back_buffer();
+      window->swap_buffers();
+      if (!cv::imwrite(args->screenshot, screen))
+        throw std::runtime_error("cannot write the screenshot '" + args->screenshot + "'");
+      std::printf("live: screenshot %s (%dx%d)\n", args->screenshot.c_str(), screen.cols, screen.rows);
+    }
     capture.stop();
     output->close();
     const CaptureStatus status = capture.status();
@@ -228,6 +279,7 @@ void add_live_command(CLI::App& app) {
                                {"solver_rig", face_rig.name},
                                {"tracker", args->tracker},
                                {"window", window != nullptr},
+                               {"panel", panel && panel->visible()},
                                {"latency_ms_median", percentile(ms_latency, 0.5)},
                                {"latency_ms_p95", percentile(ms_latency, 0.95)},
                                {"frames_recorded", output->frames_recorded()},

@@ -113,6 +113,9 @@ class GlWindow : public GlContext {
   void show(const cv::Mat& bgr);
   /// \brief Presents the back buffer.
   void swap_buffers();
+  /// \brief The back buffer as drawn so far (CV_8UC3 BGR, framebuffer_size()), e.g. for a screenshot
+  /// of the frame plus a panel: call before swap_buffers().
+  cv::Mat read_back_buffer();
   void set_title(const std::string& title);
   /// \brief The drawable size in pixels (may differ from the window size on HiDPI screens).
   cv::Size framebuffer_size() const;
