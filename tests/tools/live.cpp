@@ -3,6 +3,7 @@
 // latency.
 #include "run_command.h"
 #include "test_data.h"
+#include "video_frames.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -27,13 +28,7 @@ CommandResult run(const std::string& prefix, const std::string& args) {
   return toonface::test::run_shell(prefix + " " + std::string(TOONFACE_BIN) + " " + args);
 }
 
-int count_frames(const std::string& path) {
-  cv::VideoCapture video(path);
-  int n = 0;
-  cv::Mat frame;
-  while (video.read(frame) && !frame.empty()) ++n;
-  return n;
-}
+using toonface::test::count_video_frames;
 
 bool has_camera() { return std::filesystem::exists("/dev/video0"); }
 
@@ -90,7 +85,7 @@ TEST(Live, PacedVideoHeadlessRecordsAndReportsLatency) {
   EXPECT_GE(frames, 1);  // how many keep up depends on the machine's load: no speed claim here
   EXPECT_GE(report["frames_tracked"].get<int>(), frames / 2);
   EXPECT_EQ(report["frames_recorded"].get<int>(), frames);
-  EXPECT_EQ(count_frames(dir + "/out.mp4"), frames);
+  EXPECT_EQ(count_video_frames(dir + "/out.mp4"), frames);
   EXPECT_GT(report["latency_ms_median"].get<double>(), 0.0);
   EXPECT_GE(report["latency_ms_p95"].get<double>(), report["latency_ms_median"].get<double>());
   EXPECT_FALSE(report["window"].get<bool>());

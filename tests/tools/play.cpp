@@ -3,6 +3,7 @@
 // `play`: the command stops cleanly and what was recorded stays playable.
 #include "run_command.h"
 #include "test_data.h"
+#include "video_frames.h"
 
 #include <avatar/arkit.h>
 #include <tracking/weights_csv.h>
@@ -24,15 +25,10 @@ namespace {
 using toonface::test::CommandResult;
 
 CommandResult run(const std::string& args) {
-  return toonface::test::run_shell("EGL_PLATFORM=surfaceless " + std::string(TOONFACE_BIN) + " " + args);
+  return toonface::test::run_toonface(args, "EGL_PLATFORM=surfaceless");
 }
 
-std::vector<cv::Mat> read_frames(const std::string& path) {
-  cv::VideoCapture video(path);
-  std::vector<cv::Mat> frames;
-  for (cv::Mat f; video.read(f) && !f.empty();) frames.push_back(f.clone());
-  return frames;
-}
+using toonface::test::read_video_frames;
 
 nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
@@ -70,7 +66,7 @@ TEST(Play, OneFramePerRowAndTheAvatarFollowsTheWeights) {
   EXPECT_EQ(report["frames"], rows);
   EXPECT_EQ(report["frames_recorded"], rows);
   EXPECT_EQ(report["arkit_columns"], toonface::kArkitCount);
-  const std::vector<cv::Mat> frames = read_frames(dir + "/out.mp4");
+  const std::vector<cv::Mat> frames = read_video_frames(dir + "/out.mp4");
   ASSERT_EQ(frames.size(), static_cast<size_t>(rows));
   EXPECT_NEAR(cv::VideoCapture(dir + "/out.mp4").get(cv::CAP_PROP_FPS), 24.0, 0.01);
   // Same weights, same picture (up to the codec); other weights, another picture.
@@ -119,7 +115,7 @@ TEST(CtrlC, ReplayStopsCleanlyAndTheRecordingStaysPlayable) {
   const int recorded = report["frames_recorded"];
   EXPECT_GT(recorded, 0);
   EXPECT_LT(recorded, 1316);
-  EXPECT_EQ(static_cast<int>(read_frames(dir + "/out.mp4").size()), recorded);
+  EXPECT_EQ(static_cast<int>(read_video_frames(dir + "/out.mp4").size()), recorded);
   EXPECT_EQ(static_cast<int>(toonface::read_live_link_csv(dir + "/w.csv").weights.size()),
             report["frames"].get<int>());
   std::filesystem::remove_all(dir);
@@ -142,7 +138,7 @@ TEST(CtrlC, PlayStopsCleanlyAndTheRecordingStaysPlayable) {
   const int recorded = report["frames_recorded"];
   EXPECT_GT(recorded, 0);
   EXPECT_LT(recorded, rows);
-  EXPECT_EQ(static_cast<int>(read_frames(dir + "/out.mp4").size()), recorded);
+  EXPECT_EQ(static_cast<int>(read_video_frames(dir + "/out.mp4").size()), recorded);
   std::filesystem::remove_all(dir);
 }
 

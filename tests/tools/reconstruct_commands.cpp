@@ -6,11 +6,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "run_command.h"
 #include "test_data.h"
 
-#include <sys/wait.h>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -18,26 +17,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CommandRun {
-  int code;
-  std::string output;
-};
+using toonface::test::CommandResult;
+using toonface::test::expect_error;
 
 // Runs the binary with TOONFACE_DATA pointing to an empty folder (no ../shared either: the flag wins).
-CommandRun run(const std::string& args, const std::string& empty_data) {
-  std::string cmd = "TOONFACE_DATA=" + empty_data + " " + std::string(TOONFACE_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-void expect_error(const CommandRun& r, const std::string& text) {
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("toonface: error:"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
+CommandResult run(const std::string& args, const std::string& empty_data) {
+  return toonface::test::run_toonface(args, "TOONFACE_DATA=" + empty_data);
 }
 
 nlohmann::json read_json(const std::string& path) {
@@ -68,11 +53,11 @@ TEST(ReconstructCommands, BuildPcaAndEvalReconstructWithBuiltinAssets) {
   const std::string dir = toonface::test::scratch_dir("recon_builtin");
   const std::string empty = dir + "/empty";
   fs::create_directories(empty);
-  CommandRun pca =
+  CommandResult pca =
       run("build-pca --from-rig builtin --n 30 -o " + dir + "/m.pca --report " + dir + "/pca.json", empty);
   ASSERT_EQ(pca.code, 0) << pca.output;
   EXPECT_GT(read_json(dir + "/pca.json")["modes"].get<int>(), 0);
-  CommandRun eval =
+  CommandResult eval =
       run("eval-reconstruct --model builtin --n 8 --heads 40 --report " + dir + "/r.json", empty);
   ASSERT_EQ(eval.code, 0) << eval.output;
   nlohmann::json r = read_json(dir + "/r.json");
@@ -84,7 +69,7 @@ TEST(ReconstructCommands, BuildPcaAndEvalReconstructWithBuiltinAssets) {
   EXPECT_LT(r["vertex_rms_mm"].get<double>(), 2.0 * r["mean_face_rms_mm"].get<double>());
   EXPECT_LT(r["landmark_reprojection_px"].get<double>(), 3.0);
   // A saved model can be evaluated too.
-  CommandRun saved = run(
+  CommandResult saved = run(
       "eval-reconstruct --model builtin --n 2 --pca " + dir + "/m.pca --report " + dir + "/r2.json", empty);
   EXPECT_EQ(saved.code, 0) << saved.output;
   expect_error(run("eval-reconstruct --model ict --n 2 --report " + dir + "/r3.json", empty),
@@ -96,9 +81,9 @@ TEST(ReconstructCommands, BuildAvatarWithBuiltinAssets) {
   const std::string empty = dir + "/empty";
   fs::create_directories(empty);
   synthetic_photo(dir);
-  CommandRun r = run("build-avatar --photo " + dir + "/photo.png --landmarks " + dir +
-                         "/photo.pts --alpha 0.75 -o " + dir + "/out",
-                     empty);
+  CommandResult r = run("build-avatar --photo " + dir + "/photo.png --landmarks " + dir +
+                            "/photo.pts --alpha 0.75 -o " + dir + "/out",
+                        empty);
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* file :
        {"avatar.glb", "avatar.json", "build_avatar.json", "avatar.obj", "avatar_landmarks.txt",
@@ -140,7 +125,7 @@ TEST(ReconstructCommands, BuildAvatarTakesTheLargestOfSeveralFaces) {
   TOONFACE_REQUIRE_DATA("faces/extra/dlib-examples/bald_guys.jpg");
   const std::string dir = toonface::test::scratch_dir("avatar_many");
   const std::string photo = toonface::test::data_file("faces/extra/dlib-examples/bald_guys.jpg");
-  CommandRun r =
+  CommandResult r =
       run("build-avatar --photo " + photo + " --model builtin --cartoon builtin -o " + dir + "/out",
           dir + "/none");
   ASSERT_EQ(r.code, 0) << r.output;

@@ -2,6 +2,7 @@
 // frame, a weights CSV and a report out; bad input gives a clear one-line error.
 #include "run_command.h"
 #include "test_data.h"
+#include "video_frames.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -23,13 +24,7 @@ CommandResult run(const std::string& args, const std::string& prefix = "EGL_PLAT
   return toonface::test::run_shell(prefix + " " + std::string(TOONFACE_BIN) + " " + args);
 }
 
-int count_frames(const std::string& path) {
-  cv::VideoCapture video(path);
-  int n = 0;
-  cv::Mat frame;
-  while (video.read(frame) && !frame.empty()) ++n;
-  return n;
-}
+using toonface::test::count_video_frames;
 
 // The first \p frames frames of cap13 as PNGs in \p dir (the image source replays them at 25 fps).
 void write_frames(const std::string& dir, int frames) {
@@ -79,7 +74,7 @@ TEST(Replay, ShortClipOneFramePerInputFrame) {
           "/out.csv --report " + dir + "/out.json --avatar cartoon");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("avatar builtin-cartoon"), std::string::npos) << r.output;
-  EXPECT_EQ(count_frames(dir + "/out.mp4"), 24);
+  EXPECT_EQ(count_video_frames(dir + "/out.mp4"), 24);
   nlohmann::json report = nlohmann::json::parse(std::ifstream(dir + "/out.json"));
   EXPECT_EQ(report["frames"], 24);
   EXPECT_GE(report["frames_tracked"].get<int>(), 20);  // the face is in view throughout
@@ -152,7 +147,7 @@ TEST(Replay, FullDiskDuringRecordingKeepsWhatWasWritten) {
   const int written = std::atoi(r.output.c_str() + at + std::strlen("stopped after "));
   EXPECT_GT(written, 0);
   EXPECT_LT(written, 752);
-  EXPECT_EQ(count_frames(out), written);
+  EXPECT_EQ(count_video_frames(out), written);
 }
 
 TEST(Replay, ShowsAWindowUnderXvfb) {

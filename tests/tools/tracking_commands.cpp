@@ -1,33 +1,16 @@
 // The tracking commands (train-asm, eval-landmarks, eval-video) on bad input: a clear one-line error
 // and a non-zero exit, never a crash.
+#include "run_command.h"
 #include "test_data.h"
 
-#include <sys/wait.h>
-#include <cstdio>
 #include <fstream>
 
 namespace {
 
-struct Run {
-  int code;
-  std::string output;
-};
+using toonface::test::CommandResult;
+using toonface::test::expect_error;
 
-Run run(const std::string& args) {
-  std::string cmd = std::string(TOONFACE_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
-  int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-void expect_error(const Run& r, const std::string& text) {
-  EXPECT_EQ(r.code, 1) << r.output;  // 1 = caught error (a crash would be a signal)
-  EXPECT_NE(r.output.find("toonface: error:"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
-}
+CommandResult run(const std::string& args) { return toonface::test::run_toonface(args); }
 
 // A folder with one face: a valid 68-point .pts and an image.
 std::string face_folder(const std::string& name, const std::string& image_bytes, int points) {

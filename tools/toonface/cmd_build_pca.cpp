@@ -27,6 +27,21 @@ struct BuildPcaOptions {
   std::uint64_t seed = 1;
 };
 
+/// The build-pca report: \p model as saved, \p full with every mode (for the cumulative variance).
+nlohmann::json pca_report(size_t heads, const std::string& source, const PcaModel& model,
+                          const PcaModel& full, int modes_for_95, double seconds) {
+  std::vector<double> cumulative;
+  for (int k = 1; k <= full.mode_count(); ++k) cumulative.push_back(full.kept_fraction(k));
+  return {{"heads", heads},
+          {"source", source},
+          {"vertices", model.vertex_count()},
+          {"modes", model.mode_count()},
+          {"kept_variance", model.kept_fraction(model.mode_count())},
+          {"modes_for_95", modes_for_95},
+          {"cumulative_variance", cumulative},
+          {"seconds", seconds}};
+}
+
 void run_build_pca(const BuildPcaOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   if (o.heads.empty() == o.from_rig.empty())
@@ -54,20 +69,10 @@ void run_build_pca(const BuildPcaOptions& o) {
           "the variance (95%% needs %d); %.1f s\n",
           o.output.c_str(), rig.name.c_str(), rig.identities.size(), model.vertex_count(), model.mode_count(),
           100.0 * model.kept_fraction(model.mode_count()), for95, seconds_since(start));
-      if (!o.report.empty()) {
-        nlohmann::json r;
-        r["heads"] = 0;
-        r["source"] = rig.name + " identity space (exact)";
-        r["vertices"] = model.vertex_count();
-        r["modes"] = model.mode_count();
-        r["kept_variance"] = model.kept_fraction(model.mode_count());
-        r["modes_for_95"] = for95;
-        std::vector<double> cumulative;
-        for (int k = 1; k <= full.mode_count(); ++k) cumulative.push_back(full.kept_fraction(k));
-        r["cumulative_variance"] = cumulative;
-        r["seconds"] = seconds_since(start);
-        write_report(r, o.report);
-      }
+      if (!o.report.empty())
+        write_report(
+            pca_report(0, rig.name + " identity space (exact)", model, full, for95, seconds_since(start)),
+            o.report);
       return;
     }
     heads = sample_heads(rig, o.n, o.seed, "sampling heads");
@@ -114,20 +119,8 @@ void run_build_pca(const BuildPcaOptions& o) {
       "%s: %zu heads (%s), %d vertices, %d modes keep %.2f%% of the variance (95%% needs %d); %.1f s\n",
       o.output.c_str(), heads.size(), source.c_str(), model.vertex_count(), model.mode_count(),
       100.0 * model.kept_fraction(model.mode_count()), for95, seconds);
-  if (!o.report.empty()) {
-    nlohmann::json r;
-    r["heads"] = heads.size();
-    r["source"] = source;
-    r["vertices"] = model.vertex_count();
-    r["modes"] = model.mode_count();
-    r["kept_variance"] = model.kept_fraction(model.mode_count());
-    r["modes_for_95"] = for95;
-    std::vector<double> cumulative;
-    for (int k = 1; k <= full.mode_count(); ++k) cumulative.push_back(full.kept_fraction(k));
-    r["cumulative_variance"] = cumulative;
-    r["seconds"] = seconds;
-    write_report(r, o.report);
-  }
+  if (!o.report.empty())
+    write_report(pca_report(heads.size(), source, model, full, for95, seconds), o.report);
 }
 
 }  // namespace
