@@ -86,3 +86,17 @@ TEST(TrackingCommands, ValidationSplitAndStartOptions) {
   EXPECT_NE(both.code, 0) << both.output;
   EXPECT_NE(both.output.find("excludes"), std::string::npos) << both.output;
 }
+
+TEST(TrackingCommands, EyeModelCommandsOnBadInput) {
+  const std::string dir = toonface::test::scratch_dir("eyes_bad");
+  expect_error(run("train-eyes " + dir + "/no_such_folder -o " + dir + "/m.tfeye"), "no_such_folder");
+  expect_error(run("train-eyes " + dir), "needs -o MODEL or --cv-folds");
+  expect_error(run("train-eyes " + dir + " --cv-folds 3"), "--cv-folds needs --report");
+  std::ofstream(dir + "/bad.tfeye") << "not a model";
+  const std::string faces = face_folder("eyes_faces", "x", 68);
+  expect_error(run("eval-eyes " + faces + " --model " + dir + "/bad.tfeye --tracker truth --report " + dir +
+                   "/r.json"),
+               "not a toonface eye model");
+  expect_error(run("eval-weights-yale --report " + dir + "/y.json --eye-model " + dir + "/bad.tfeye"),
+               "eye model");
+}

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -133,6 +134,7 @@ TEST(AsmModel, BoxStartsNeedAtLeastOne) {
 TEST(AsmModel, FitKeepsTheLowestCostStart) {
   TOONFACE_REQUIRE_DATA("faces/300w/afw");
   ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  m.set_use_ranker(false);  // the hand-made cost (a ranker, if the model has one, is tested below)
   auto held = select_faces({test::data_file("faces/300w/afw")}, FaceSplit::holdout);
   ASSERT_GE(held.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
@@ -203,4 +205,134 @@ TEST(AsmModel, TurnedStartsHelpTurnedFaces) {
   EXPECT_LT(sum_multi, sum_one) << "mean NME " << sum_multi / n << " vs " << sum_one / n;
   std::printf("turned photos: %d, mean NME %.4f (starts) vs %.4f (box prior only), failures %d vs %d\n", n,
               sum_multi / n, sum_one / n, fail_multi, fail_one);
+}
+
+namespace {
+
+// A ranker with every feature weighed (not a useful one: for the file format and the choice).
+StartRanker synthetic_ranker() {
+  StartRanker r;
+  for (int k = 0; k < kNumRankFeatures; ++k) {
+    r.mean.push_back(0.1f * k);
+    r.scale.push_back(1.f + 0.01f * k);
+    r.weights.push_back(k % 2 ? 0.01f : -0.02f);
+  }
+  r.bias = 0.05f;
+  r.starts = {BoxStart{}, BoxStart{1.f, 0.f, 0.f, 0.3f}};
+  return r;
+}
+
+}  // namespace
+
+// A model with a ranker is a version 2 file that loads back the same; its damaged ranker sections are
+// clear errors; a model without one still writes version 1.
+TEST(AsmModel, RankerSectionRoundTripAndErrors) {
+  std::string dir = test::scratch_dir("asm_ranker");
+  ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  ActiveShapeModel plain = m;
+  plain.set_use_ranker(false);
+  EXPECT_EQ(plain.box_starts().size(), default_box_starts().size());
+  StartRanker bad = synthetic_ranker();
+  bad.scale[3] = 0.f;
+  EXPECT_THROW(m.set_ranker(bad), std::invalid_argument);
+  m.set_ranker(synthetic_ranker());
+  ASSERT_NE(m.ranker(), nullptr);
+  EXPECT_EQ(m.box_starts().size(), 2u);
+  m.save(dir + "/r.tfasm");
+  std::vector<char> bytes = read_bytes(dir + "/r.tfasm");
+  EXPECT_EQ(bytes[8], 2) << "a model with a ranker is version 2";
+  ActiveShapeModel back = ActiveShapeModel::load(dir + "/r.tfasm");
+  ASSERT_NE(back.ranker(), nullptr);
+  EXPECT_EQ(back.ranker()->weights, m.ranker()->weights);
+  EXPECT_EQ(back.ranker()->scale, m.ranker()->scale);
+  EXPECT_EQ(back.ranker()->bias, m.ranker()->bias);
+  ASSERT_EQ(back.box_starts().size(), 2u);
+  EXPECT_EQ(back.box_starts()[1].rotation, 0.3f);
+  EXPECT_EQ(back.quality_stage(), m.quality_stage());
+  // The ranker section is the file's end before the checksum: u32 count, 3 x 24 floats, bias, u32
+  // start count, 4 floats per start.
+  const size_t section = 4 + 3 * 4 * kNumRankFeatures + 4 + 4 + 2 * 16;
+  const size_t at = bytes.size() - 8 - section;
+  std::vector<char> count = bytes;
+  count[at] = 23;
+  write_bytes(dir + "/count.tfasm", count);
+  EXPECT_NE(load_error(dir + "/count.tfasm").find("start ranker of 23 features"), std::string::npos)
+      << load_error(dir + "/count.tfasm");
+  std::vector<char> scale = bytes;
+  const float negative = -1.f;
+  std::memcpy(&scale[at + 4 + 4 * kNumRankFeatures], &negative, 4);
+  write_bytes(dir + "/scale.tfasm", scale);
+  EXPECT_NE(load_error(dir + "/scale.tfasm").find("bad start ranker"), std::string::npos)
+      << load_error(dir + "/scale.tfasm");
+  std::vector<char> starts = bytes;
+  std::memset(&starts[at + section - 2 * 16 - 4], 0, 4);
+  write_bytes(dir + "/starts.tfasm", starts);
+  EXPECT_NE(load_error(dir + "/starts.tfasm").find("bad start ranker"), std::string::npos)
+      << load_error(dir + "/starts.tfasm");
+}
+
+// Tracking (fit_from) ends at the quality stage; photo fits run the stages after it too. Both read the
+// quality at that stage, so a full search from the same start has the same quality.
+TEST(AsmModel, TrackingEndsAtTheQualityStage) {
+  TOONFACE_REQUIRE_DATA("faces/300w/helen-train");
+  ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  ASSERT_LT(m.quality_stage(), static_cast<int>(m.stages().size()));
+  auto faces = select_faces({test::data_file("faces/300w/helen-train")}, FaceSplit::validation);
+  ASSERT_GE(faces.size(), 2u);
+  cv::Mat image = cv::imread(faces[0].image, cv::IMREAD_GRAYSCALE);
+  Landmarks start = m.start_shape(detector_like_box(read_pts(faces[0].pts)));
+  FitResult tracked = m.fit_from(image, start);
+  FitResult full = m.search(image, start, m.tracking_first_stage());
+  EXPECT_NEAR(tracked.quality, full.quality, 1e-6f);
+  const bool photo_stages = m.quality_stage() + 1 < static_cast<int>(m.stages().size());
+  const float moved = (tracked.landmarks - full.landmarks).cwiseAbs().maxCoeff();
+  if (photo_stages)
+    EXPECT_GT(moved, 0.f) << "the photo-only stages should move the shape";
+  else
+    EXPECT_EQ(moved, 0.f);
+}
+
+// A ranker fitted on real candidates (validation photos: the box prior's start and one displaced by a
+// third of the box) predicts a lower error for the correct candidate than for the displaced one on
+// other photos, and fit() with it keeps the candidate of lowest predicted error.
+TEST(AsmModel, RankerPrefersTheCorrectCandidate) {
+  TOONFACE_REQUIRE_DATA("faces/300w/helen-train");
+  ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  m.set_use_ranker(false);
+  auto faces = select_faces({test::data_file("faces/300w/helen-train")}, FaceSplit::validation);
+  ASSERT_GE(faces.size(), 16u);
+  const std::vector<BoxStart> starts = {BoxStart{}, BoxStart{1.f, 0.33f, 0.2f, 0.f}};
+  std::vector<RankerFace> train, test_faces;
+  for (size_t i = 0; i < 16; ++i) {
+    cv::Mat image = cv::imread(faces[i].image);
+    ASSERT_FALSE(image.empty()) << faces[i].image;
+    Landmarks truth = read_pts(faces[i].pts);
+    cv::Rect2f box = detector_like_box(truth);
+    RankerFace f;
+    for (const BoxStart& s : starts) {
+      f.candidates.push_back(m.fit_photo(image, box, s));
+      f.nme.push_back(nme(f.candidates.back().fit.landmarks, truth));
+    }
+    (i < 10 ? train : test_faces).push_back(f);
+  }
+  StartRanker ranker = fit_start_ranker(train, starts, 0.1f);
+  int judged = 0, right = 0;
+  for (const RankerFace& f : test_faces) {
+    if (!(f.nme[1] > f.nme[0] + 0.02f)) continue;  // the displaced start must really be worse
+    ++judged;
+    right += ranker.predict(f.candidates, 0) < ranker.predict(f.candidates, 1);
+  }
+  ASSERT_GE(judged, 3) << "the displaced start should usually fail";
+  EXPECT_GE(right, judged - 1) << "of " << judged << " photos";
+  // fit() with the ranker keeps the argmin of its prediction over its starts.
+  m.set_ranker(ranker);
+  cv::Mat image = cv::imread(faces[12].image);
+  cv::Rect2f box = detector_like_box(read_pts(faces[12].pts));
+  std::vector<PhotoFit> all = m.fit_photo_candidates(image, box);
+  ASSERT_EQ(all.size(), 2u);
+  const size_t pick = ranker.predict(all, 0) <= ranker.predict(all, 1) ? 0 : 1;
+  EXPECT_EQ(m.choose_candidate(all), pick);
+  EXPECT_LT((m.fit(image, box).landmarks - all[pick].fit.landmarks).cwiseAbs().maxCoeff(), 1e-4f);
+  EXPECT_THROW(fit_start_ranker({}, starts), std::invalid_argument);
+  EXPECT_THROW(fit_start_ranker(train, {BoxStart{}}), std::invalid_argument);
 }

@@ -128,3 +128,34 @@ TEST(FaceDataset, ValidationIsCarvedFromTheTrainingFaces) {
   EXPECT_EQ(t5.size() + v.size() + h.size(), all.size());
   EXPECT_THROW(select_faces({dir}, FaceSplit::validation, 5), std::invalid_argument);
 }
+
+// Other validation folds (train-asm --validation-fold R): fold R is the training faces at index R mod 10,
+// training_minus_validation is the rest of the training faces, and fold 4 is the default validation split
+// (so train-asm --validation-fold 4 trains on what --holdout-every 5 does).
+TEST(FaceDataset, ValidationFoldsPartitionTheTrainingFaces) {
+  TOONFACE_REQUIRE_DATA("faces/300w/afw");
+  std::string dir = test::data_file("faces/300w/afw");
+  auto all = select_faces({dir}, FaceSplit::all);
+  auto train = select_faces({dir}, FaceSplit::train);
+  auto names = [](const std::vector<FaceFile>& v) {
+    std::vector<std::string> s;
+    for (const auto& f : v) s.push_back(f.name);
+    return s;
+  };
+  EXPECT_EQ(names(select_faces({dir}, FaceSplit::validation, 10, 4)),
+            names(select_faces({dir}, FaceSplit::validation)));
+  EXPECT_EQ(names(select_faces({dir}, FaceSplit::training_minus_validation, 10, 4)),
+            names(select_faces({dir}, FaceSplit::train, 5)));
+  size_t total = 0;
+  for (int r = 0; r <= 8; ++r) {
+    auto fold = select_faces({dir}, FaceSplit::validation, 10, r);
+    auto rest = select_faces({dir}, FaceSplit::training_minus_validation, 10, r);
+    ASSERT_FALSE(fold.empty());
+    EXPECT_EQ(fold.front().name, all[r].name);
+    EXPECT_EQ(fold.size() + rest.size(), train.size()) << "fold " << r;
+    total += fold.size();
+  }
+  EXPECT_EQ(total, train.size()) << "the 9 folds cover every training face once";
+  EXPECT_THROW(select_faces({dir}, FaceSplit::validation, 10, 9), std::invalid_argument);
+  EXPECT_THROW(select_faces({dir}, FaceSplit::training_minus_validation, 10, 9), std::invalid_argument);
+}

@@ -20,6 +20,17 @@ namespace {
 
 std::string data_path(const std::string& relative) { return test::data_file(relative); }
 
+// The ASM model to time: $TOONFACE_BENCH_ASM_MODEL when set (to compare a candidate model before it is
+// committed), else the committed one.
+std::string asm_model_path() {
+  const char* env = std::getenv("TOONFACE_BENCH_ASM_MODEL");
+  return env && *env ? std::string(env) : default_asm_model_path();
+}
+
+std::unique_ptr<LandmarkFitter> make_fitter(const std::string& name) {
+  return make_landmark_fitter(name, name == "asm" ? asm_model_path() : std::string());
+}
+
 // A frame of a real clip (frame 100 of headtrackr-capture5) and the tracker's shape on the frame before.
 struct VideoFixture {
   cv::Mat previous_frame, frame;
@@ -29,7 +40,7 @@ struct VideoFixture {
     std::string path = data_path("video/headtrackr-capture5.mp4");
     if (path.empty()) return;
     cv::VideoCapture video(path);
-    LandmarkTracker tracker(make_landmark_fitter(fitter.name()), make_face_detector("dlib"));
+    LandmarkTracker tracker(make_fitter(fitter.name()), make_face_detector("dlib"));
     cv::Mat f;
     for (int i = 0; i <= 100 && video.read(f); ++i) {
       TrackedFrame t = tracker.track(f);
@@ -44,7 +55,7 @@ struct VideoFixture {
 };
 
 void BM_AsmFitPhoto(benchmark::State& state) {
-  ActiveShapeModel model = ActiveShapeModel::load(default_asm_model_path());
+  ActiveShapeModel model = ActiveShapeModel::load(asm_model_path());
   std::string img = data_path("faces/300w/helen-train/100032540_1.jpg");
   if (img.empty()) {
     state.SkipWithError("needs ../shared/data (faces/300w)");
@@ -59,7 +70,7 @@ BENCHMARK(BM_AsmFitPhoto)->Unit(benchmark::kMicrosecond);
 
 template <const char* Name>
 void BM_TrackedFrame(benchmark::State& state) {
-  std::unique_ptr<LandmarkFitter> fitter = make_landmark_fitter(Name);
+  std::unique_ptr<LandmarkFitter> fitter = make_fitter(Name);
   VideoFixture fx(*fitter);
   if (!fx.ok) {
     state.SkipWithError("needs ../shared/data/video/headtrackr-capture5.mp4");
@@ -70,7 +81,7 @@ void BM_TrackedFrame(benchmark::State& state) {
 // The ASM with every stage resampling its own frame, as in training (no frame reuse between the two
 // finest stages): what the reuse saves.
 void BM_TrackedFrameAsmExact(benchmark::State& state) {
-  ActiveShapeModel model = ActiveShapeModel::load(default_asm_model_path());
+  ActiveShapeModel model = ActiveShapeModel::load(asm_model_path());
   model.set_reuse_frames(false);
   VideoFixture fx(model);
   if (!fx.ok) {

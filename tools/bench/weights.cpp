@@ -1,13 +1,17 @@
 // Speed of the per-frame weights/pose solve on the ICT-FaceKit rig (issue 4: <= 0.3 ms median on one
-// core; run with `taskset -c 0 build/bin/bench_weights`). Skips when ../shared/data is absent.
+// core; run with `taskset -c 0 build/bin/bench_weights`; skips when ../shared/data is absent) and of the
+// learned eye openness.
 #include <avatar/rig.h>
+#include <tracking/eye_openness_model.h>
 #include <tracking/weights_solver.h>
 
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 
 using namespace toonface;
@@ -86,6 +90,29 @@ void BM_SolveCold(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SolveCold)->Unit(benchmark::kMicrosecond);
+
+// The learned eye openness of both eyes in one frame (what the pipeline adds to each tracked frame), with
+// the patch placed both ways (the default) or at the tracker's corners only. Needs no data: the cost does
+// not depend on the picture, so the eyes sit on a random image where the mean shape puts them.
+void BM_EyeOpenness(benchmark::State& state) {
+  const EyeOpennessModel model = EyeOpennessModel::load(default_eye_model_path());
+  cv::Mat image(480, 640, CV_8U);
+  cv::randu(image, 0, 255);
+  std::ifstream in(std::string(TOONFACE_SOURCE_DIR) + "/avatar/annotations/anchors/template-ibug68.txt");
+  Landmarks u = Landmarks::Zero();
+  std::string line;
+  for (int k = 0; k < kNumLandmarks && std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream values(line);
+    float x = 0, y = 0;
+    values >> x >> y;
+    u.row(k++) << 320 + 600 * x, 240 + 600 * y;  // a face about 200 px wide
+  }
+  const auto placement = state.range(0) ? EyePlacement::both : EyePlacement::own;
+  for (auto _ : state) benchmark::DoNotOptimize(model.measure(image, u, placement));
+  state.SetLabel(state.range(0) ? "both placements" : "own corners");
+}
+BENCHMARK(BM_EyeOpenness)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

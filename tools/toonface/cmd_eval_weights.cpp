@@ -11,6 +11,7 @@
 #include <avatar/rig.h>
 #include <tracking/expression_tracker.h>
 #include <tracking/eye_openness.h>
+#include <tracking/eye_openness_model.h>
 #include <tracking/face_detector.h>
 #include <tracking/filter_metrics.h>
 #include <tracking/landmark_tracker.h>
@@ -63,8 +64,9 @@ BlendshapeRig load_rig(const std::string& which, const std::string& data_flag) {
   return load_ict_pack(*data + "/meshes/ict-facekit");
 }
 
-// One eye's patch, enlarged, with the tracker's six eye points (red: lids, green: corners).
-cv::Mat eye_crop(const cv::Mat& image, const Landmarks& landmarks, bool left_eye) {
+// One eye's patch, enlarged, with the tracker's six eye points (red: lids, green: corners) and the
+// measured openness (EyeOpenness scale) in its corner.
+cv::Mat eye_crop(const cv::Mat& image, const Landmarks& landmarks, bool left_eye, double openness) {
   constexpr int kZoom = 3;
   cv::Matx23f to_image;
   const cv::Mat patch = eye_patch(image, landmarks, left_eye, 32, &to_image);
@@ -81,6 +83,9 @@ cv::Mat eye_crop(const cv::Mat& image, const Landmarks& landmarks, bool left_eye
     cv::circle(colour, (q + cv::Point2f(0.5f, 0.5f)) * kZoom, 2,
                k == 0 || k == 3 ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255), cv::FILLED);
   }
+  char label[16];
+  std::snprintf(label, sizeof label, "%.2f", openness);
+  cv::putText(colour, label, cv::Point(3, 14), cv::FONT_HERSHEY_PLAIN, 1.0, cv::Scalar(0, 255, 255), 1);
   cv::rectangle(colour, cv::Rect(0, 0, colour.cols, colour.rows), cv::Scalar(255, 255, 255));
   return colour;
 }
@@ -248,7 +253,8 @@ void add_eval_weights_command(CLI::App& app) {
   // issue 4: per subject, calibrate on `normal`, then happy must smile more, surprised must open the
   // jaw or raise the inner brows more, and wink must show a left/right blink asymmetry.
   struct YaleArgs {
-    std::string tracker = "asm", rig = "ict", report, data, model, eye_crops;
+    std::string tracker = "asm", rig = "ict", report, data, model, eye_crops, eye_measure = "model",
+                eye_model, eye_placement = "own";
     double wink_asymmetry = 0.3;
     bool eye_openness = true;
     BlinkOptions blink;
@@ -269,11 +275,26 @@ void add_eval_weights_command(CLI::App& app) {
                    "width of the blend above the symmetric band");
   ycmd->add_option("--eye-openness", yale->eye_openness,
                    "blinks also from the eye openness seen in the image (default true; false: EAR only)");
+  ycmd->add_option("--eye-measure", yale->eye_measure,
+                   "the image's eye openness: model (the learned eyes.tfeye) or templates (similarity to "
+                   "the eye in `normal`)")
+      ->check(CLI::IsMember({"model", "templates"}));
+  ycmd->add_option("--eye-model", yale->eye_model,
+                   "eye-openness model (default: tracking/models/eyes.tfeye)");
+  ycmd->add_option("--eye-placement", yale->eye_placement,
+                   "where the model's eye patches sit: own (the tracker's eye corners, as replay and live), "
+                   "face (from the rest of the face) or both (averaged)")
+      ->check(CLI::IsMember({"own", "face", "both"}));
   ycmd->add_option("--eye-crops", yale->eye_crops,
                    "write a PNG of the eye patches (normal and wink, both eyes) with the tracked eye points");
   ycmd->add_option("--wink-asymmetry", yale->wink_asymmetry,
                    "|eyeBlink_L - eyeBlink_R| that counts as a wink");
   ycmd->callback([yale] {
+    const EyeOpennessModel eye_model =
+        EyeOpennessModel::load(yale->eye_model.empty() ? default_eye_model_path() : yale->eye_model);
+    const EyePlacement placement = yale->eye_placement == "both"   ? EyePlacement::both
+                                   : yale->eye_placement == "face" ? EyePlacement::face
+                                                                   : EyePlacement::own;
     const auto data = find_data_dir(yale->data);
     if (!data) throw std::runtime_error("eval-weights-yale needs ../shared/data/faces/yale (or --data)");
     const std::string folder = *data + "/faces/yale";
@@ -295,12 +316,15 @@ void add_eval_weights_command(CLI::App& app) {
       last_landmarks = fit.landmarks;
       return PixelLandmarks(fit.landmarks.cast<double>());
     };
-    auto openness_of = [](const cv::Mat& image, const Landmarks& u, const EyeTemplates& t) {
-      const EyeOpenness similar = t.measure(image, u);
+    auto openness_of = [&eye_model, placement](const cv::Mat& image, const Landmarks& u,
+                                               const EyeTemplates& t) {
+      const EyeOpenness similar = t.measure(image, u), learned = eye_model.measure(image, u, placement);
       return nlohmann::json{{"dark_run_left", eye_openness(image, u, true)},
                             {"dark_run_right", eye_openness(image, u, false)},
                             {"template_left", similar.left},
-                            {"template_right", similar.right}};
+                            {"template_right", similar.right},
+                            {"model_left", learned.left},
+                            {"model_right", learned.right}};
     };
     ExpressionTrackerOptions options;
     options.solver.camera = Camera::webcam(320, 243);
@@ -326,13 +350,17 @@ void add_eval_weights_command(CLI::App& app) {
       // Eye openness: each eye's similarity to its open template from `normal` (1 on `normal` itself).
       EyeTemplates templates;
       templates.calibrate(normal_image, normal_landmarks);
+      auto eyes_in = [&](const cv::Mat& image, const Landmarks& u) {
+        return yale->eye_measure == "model" ? eye_model.measure(image, u, placement)
+                                            : templates.measure(image, u);
+      };
       if (yale->eye_openness)
-        tracker.calibrate({*normal}, {templates.measure(normal_image, normal_landmarks)});
+        tracker.calibrate({*normal}, {eyes_in(normal_image, normal_landmarks)});
       else
         tracker.calibrate({*normal});
       // The weights of the last photo landmarks_of() fitted.
       auto weights_of = [&](const PixelLandmarks& u) {
-        const EyeOpenness eyes = templates.measure(last_image, last_landmarks);
+        const EyeOpenness eyes = eyes_in(last_image, last_landmarks);
         const ExpressionFrame f = tracker.update(u, 0.0, yale->eye_openness ? &eyes : nullptr);
         auto w = [&](const char* n) {
           const int k = tracker.solver().find(n);
@@ -368,9 +396,12 @@ void add_eval_weights_command(CLI::App& app) {
       if (!yale->eye_crops.empty() && wink) {
         std::vector<cv::Mat> tiles;
         for (int which = 0; which < 2; ++which)
-          for (bool left : {false, true})
-            tiles.push_back(
-                eye_crop(which ? last_image : normal_image, which ? last_landmarks : normal_landmarks, left));
+          for (bool left : {false, true}) {
+            const cv::Mat& image = which ? last_image : normal_image;
+            const Landmarks& u = which ? last_landmarks : normal_landmarks;
+            const EyeOpenness seen = eyes_in(image, u);
+            tiles.push_back(eye_crop(image, u, left, left ? seen.left : seen.right));
+          }
         cv::Mat row;
         cv::hconcat(tiles, row);
         crop_rows.push_back(row);
@@ -406,6 +437,8 @@ void add_eval_weights_command(CLI::App& app) {
         {"wink_asymmetry", yale->wink_asymmetry},
         {"blink_symmetric_band", yale->blink.symmetric_band},
         {"eye_openness", yale->eye_openness},
+        {"eye_measure", yale->eye_openness ? yale->eye_measure : "none"},
+        {"eye_placement", yale->eye_placement},
         {"subjects", subjects}};
     write_report(report, yale->report);
     if (!yale->eye_crops.empty() && !crop_rows.empty()) {
@@ -456,6 +489,7 @@ void add_eval_weights_command(CLI::App& app) {
     if (!(fps > 1 && fps < 1000)) fps = 25.0;
     const BlendshapeRig rig = load_rig(vargs->rig, vargs->data);
     LandmarkTracker landmarks(make_landmark_fitter(vargs->tracker, vargs->model), make_face_detector("dlib"));
+    const EyeOpennessModel eye_model = EyeOpennessModel::load(default_eye_model_path());
     ExpressionTrackerOptions options;
     options.solver.camera = Camera::webcam(static_cast<int>(video.get(cv::CAP_PROP_FRAME_WIDTH)),
                                            static_cast<int>(video.get(cv::CAP_PROP_FRAME_HEIGHT)));
@@ -492,7 +526,9 @@ void add_eval_weights_command(CLI::App& app) {
       const TrackedFrame t = landmarks.track(frame);
       if (t.tracked) {
         const PixelLandmarks u = t.landmarks.cast<double>();
-        const ExpressionFrame a = raw.update(u, time_s), b = filtered.update(u, time_s);
+        // As the pipeline: blinks also from the eye openness in the image.
+        const EyeOpenness eyes = eye_model.measure(frame, t.landmarks, EyePlacement::own);
+        const ExpressionFrame a = raw.update(u, time_s, &eyes), b = filtered.update(u, time_s, &eyes);
         ++tracked;
         if (!a.calibrating && raw.calibrated()) {
           raw_rows.push_back(main_of(a.weights));

@@ -12,17 +12,46 @@
 
 namespace toonface::cli {
 
+namespace {
+
+// "16:8,16:6,..." -> stages (empty text -> empty: the default schedule).
+std::vector<AsmStage> parse_asm_stages(const std::string& text) {
+  std::vector<AsmStage> stages;
+  if (text.empty()) return stages;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t end = text.find(',', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(pos, end - pos);
+    AsmStage st;
+    char colon = 0, extra = 0;
+    if (std::sscanf(item.c_str(), "%f %c %f %c", &st.frame_iod, &colon, &st.cell, &extra) != 3 ||
+        colon != ':' || !(st.frame_iod >= 4 && st.frame_iod <= 200) || !(st.cell >= 1 && st.cell <= 32))
+      throw std::invalid_argument("--stages: '" + item +
+                                  "' is not IOD:CELL with IOD in [4, 200] and CELL in [1, 32] pixels");
+    stages.push_back(st);
+    pos = end + 1;
+  }
+  if (stages.size() > 16) throw std::invalid_argument("--stages: at most 16 stages");
+  return stages;
+}
+
+}  // namespace
+
 void add_train_asm_command(CLI::App& app) {
   struct Args {
     std::vector<std::string> dirs;
     std::string output;
     int holdout_every = kHoldoutEvery;
+    int validation_fold = -1;
     int starts = 8;
     unsigned seed = 1;
     int threads = 2;
     float ridge = 0.1f;
     float box_rotation = 0.08f;
     bool no_mirror = false;
+    std::string stages;
+    int photo_stages = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -33,6 +62,9 @@ void add_train_asm_command(CLI::App& app) {
       ->required();
   cmd->add_option("-o,--output", args->output, "model file to write")->required();
   cmd->add_option("--holdout-every", args->holdout_every, "hold out every N-th face (0: train on all)");
+  cmd->add_option("--validation-fold", args->validation_fold,
+                  "also leave out the validation faces of index R mod --holdout-every (a validation "
+                  "model for eval-landmarks --validation --validation-fold R)");
   cmd->add_option("--starts", args->starts, "perturbed starting shapes per face and mirror");
   cmd->add_option("--seed", args->seed, "random seed (training is deterministic for a seed)");
   cmd->add_option("--threads", args->threads, "worker threads");
@@ -40,10 +72,25 @@ void add_train_asm_command(CLI::App& app) {
   cmd->add_option("--box-rotation", args->box_rotation,
                   "rotation jitter (radians, sd) of the training starts from the detector box");
   cmd->add_flag("--no-mirror", args->no_mirror, "no mirroring augmentation");
+  cmd->add_option("--stages", args->stages,
+                  "coarse-to-fine stage schedule as IOD:CELL pairs in pixels (default "
+                  "16:8,16:6,24:6,32:5,40:5,40:4)");
+  cmd->add_option("--photo-stages", args->photo_stages,
+                  "how many of the last stages only photo fits run (tracking stops before them, where "
+                  "the quality is read)");
   cmd->callback([args] {
     auto start = std::chrono::steady_clock::now();
-    std::vector<FaceFile> files = select_faces(
-        args->dirs, args->holdout_every > 0 ? FaceSplit::train : FaceSplit::all, args->holdout_every);
+    std::vector<AsmStage> stages = parse_asm_stages(args->stages);
+    const int num_stages = stages.empty() ? 6 : static_cast<int>(stages.size());  // 6: the default schedule
+    if (args->photo_stages < 0 || args->photo_stages >= num_stages)
+      throw std::invalid_argument("--photo-stages " + std::to_string(args->photo_stages) +
+                                  " must be in [0, " + std::to_string(num_stages - 1) +
+                                  "]: tracking needs at least one stage");
+    if (args->validation_fold >= 0 && args->holdout_every <= 0)
+      throw std::invalid_argument("--validation-fold needs a --holdout-every split");
+    FaceSplit split = args->holdout_every > 0 ? FaceSplit::train : FaceSplit::all;
+    if (args->validation_fold >= 0) split = FaceSplit::training_minus_validation;
+    std::vector<FaceFile> files = select_faces(args->dirs, split, args->holdout_every, args->validation_fold);
     std::fprintf(stderr, "train-asm: %zu training faces\n", files.size());
     PhotoFaceFinder finder;
     std::vector<AsmTrainingFace> faces;
@@ -72,6 +119,8 @@ void add_train_asm_command(CLI::App& app) {
     options.ridge = args->ridge;
     options.mirror = !args->no_mirror;
     options.box_rotation_sd = args->box_rotation;
+    options.stages = stages;
+    options.photo_stages = args->photo_stages;
     ActiveShapeModel model = ActiveShapeModel::train(faces, options);
     model.save(args->output);
     std::printf("train-asm: wrote %s (%zu faces, %.1f s)\n", args->output.c_str(), faces.size(),

@@ -8,6 +8,8 @@ void add_commands(CLI::App& app) {
   add_assets_command(app);
   add_build_pca_command(app);
   add_train_asm_command(app);
+  add_eyes_commands(app);
+  add_train_asm_ranker_command(app);
   add_eval_landmarks_command(app);
   add_eval_video_command(app);
   add_annotate_command(app);

@@ -12,6 +12,8 @@ void add_remesh_command(CLI::App& app);
 void add_assets_command(CLI::App& app);
 void add_build_pca_command(CLI::App& app);
 void add_train_asm_command(CLI::App& app);
+void add_eyes_commands(CLI::App& app);  ///< train-eyes, eval-eyes
+void add_train_asm_ranker_command(CLI::App& app);
 void add_eval_landmarks_command(CLI::App& app);
 void add_eval_video_command(CLI::App& app);
 void add_annotate_command(CLI::App& app);

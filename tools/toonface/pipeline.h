@@ -7,6 +7,7 @@
 #include <avatar/rig.h>
 #include <render/rig_renderer.h>
 #include <tracking/expression_tracker.h>
+#include <tracking/eye_openness_model.h>
 #include <tracking/face_detector.h>
 #include <tracking/head_pose.h>
 #include <tracking/landmark_tracker.h>
@@ -84,16 +85,18 @@ struct PipelineFrame {
 
 /// \brief Tracks a face through a stream and turns each frame into the avatar's weights and pose.
 ///
-/// Represents: one stream's tracker, expression tracker (calibration, filters), the pitch levelling
-/// and the avatar's drive table. Requires: \p avatar outlives it; frames of \p frame_size.
-/// Ensures: avatar weights in [0, 1]; a lost face relaxes to neutral. Not thread-safe.
+/// Represents: one stream's tracker, eye-openness model, expression tracker (calibration, filters), the pitch
+/// levelling and the avatar's drive table. Requires: \p avatar outlives it; frames of \p frame_size. Ensures:
+/// avatar weights in [0, 1]; a lost face relaxes to neutral. Not thread-safe.
 class Pipeline {
  public:
-  /// \throw std::invalid_argument for an unknown tracker; std::runtime_error if its model is missing.
+  /// \throw std::invalid_argument for an unknown tracker; std::runtime_error if its model or the eye
+  /// model (tracking/models/eyes.tfeye) is missing or corrupt.
   Pipeline(const BlendshapeRig& face_rig, const Avatar& avatar, const std::string& tracker,
            cv::Size frame_size)
       : avatar_(avatar),
         tracker_(make_landmark_fitter(tracker), make_face_detector("dlib")),
+        eyes_(EyeOpennessModel::load(default_eye_model_path())),
         expressions_(face_rig, options(frame_size)),
         solved_count_(static_cast<int>(expressions_.expression_names().size())) {}
 
@@ -107,7 +110,11 @@ class Pipeline {
     out.track_ms = std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 
     t = Clock::now();
-    ExpressionFrame ef = tf.tracked ? expressions_.update(tf.landmarks.cast<double>(), time_s)
+    // The eyes' openness seen in the image: a wink the tracker's lid points do not follow. Patches at the
+    // tracker's own eye corners: half the cost of both placements (bench_weights BM_EyeOpenness).
+    const EyeOpenness eyes =
+        tf.tracked ? eyes_.measure(image, tf.landmarks, EyePlacement::own) : EyeOpenness{};
+    ExpressionFrame ef = tf.tracked ? expressions_.update(tf.landmarks.cast<double>(), time_s, &eyes)
                                     : expressions_.update_lost(time_s);
     if (ef.weights.size() != solved_count_)
       ef.weights = Eigen::VectorXd::Zero(solved_count_);  // lost from the start
@@ -153,6 +160,7 @@ class Pipeline {
 
   const Avatar& avatar_;
   LandmarkTracker tracker_;
+  EyeOpennessModel eyes_;
   ExpressionTracker expressions_;
   int solved_count_;
   double pitch_offset_ = 0;

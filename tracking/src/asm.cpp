@@ -3,6 +3,7 @@
 
 #include <Eigen/QR>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -104,16 +105,18 @@ Landmarks ActiveShapeModel::start_shape(const cv::Rect2f& box) const {
 FitResult ActiveShapeModel::search(const cv::Mat& image, const Landmarks& start, int first_stage) const {
   check_image(image);
   if (!start.allFinite()) throw std::invalid_argument("start shape is not finite");
-  return search_impl(image, false, start, first_stage, nullptr);
+  return search_impl(image, false, start, first_stage, -1, nullptr);
 }
 
 FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, const Landmarks& start,
-                                        int first_stage, std::vector<float>* last_features) const {
+                                        int first_stage, int end_stage, std::vector<float>* last_features,
+                                        SearchSignals* signals) const {
   detail::OrientationIntegral work;
   std::vector<float> phi;
   Landmarks shape = pdm_shape(pdm_, fit_pdm(pdm_, start));
   FitResult result;
-  const int n = static_cast<int>(stages_.size());
+  const int n = end_stage < 0 ? static_cast<int>(stages_.size())
+                              : std::clamp(end_stage, 1, static_cast<int>(stages_.size()));
   first_stage = std::clamp(first_stage, 0, n - 1);
   // The frame `work` holds: its image -> frame map and resolution (frame_iod); -1 = none yet.
   Similarity built;
@@ -141,12 +144,36 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
     work.describe(built.apply(shape), st.cell * built.scale() / m.scale(), st.grid, phi.data());
     Eigen::Map<const Eigen::VectorXf> f(phi.data(), st.descriptor_size());
     Eigen::VectorXf centred = f - st.feature_mean;
-    if (s == n - 1) {
-      if (quality_weights_.size() == centred.size())
-        result.quality = std::clamp(quality_weights_.dot(centred) + quality_bias_, 0.f, 1.f);
+    if (s == quality_stage_) {
+      if (quality_weights_.size() == centred.size()) {
+        const float raw = quality_weights_.dot(centred) + quality_bias_;
+        result.quality = std::clamp(raw, 0.f, 1.f);
+        if (signals) {
+          signals->quality_raw = raw;
+          // Per-part sums of the quality's terms (each landmark's descriptor is contiguous).
+          const int per_point = st.grid * st.grid * 8;
+          constexpr int kPartEnd[5] = {17, 27, 36, 48, 68};
+          for (int part = 0, begin = 0; part < 5; begin = kPartEnd[part++])
+            signals->part_quality[part] =
+                quality_weights_.segment(begin * per_point, (kPartEnd[part] - begin) * per_point)
+                    .dot(centred.segment(begin * per_point, (kPartEnd[part] - begin) * per_point));
+        }
+      }
       if (last_features) *last_features = phi;
     }
-    shape = detail::apply_step(pdm_, basis_, pose, shape, st.update * centred + st.step_mean);
+    Landmarks next = detail::apply_step(pdm_, basis_, pose, shape, st.update * centred + st.step_mean);
+    if (signals) {
+      const float iod = std::max(interocular_distance(shape), 1e-3f);
+      signals->prev_step = signals->last_step;
+      signals->last_step = (next - shape).rowwise().norm().mean() / iod;
+    }
+    shape = next;
+  }
+  if (signals) {
+    const PdmFit final_fit = fit_pdm(pdm_, shape);
+    const Eigen::ArrayXf units = final_fit.params.array() / pdm_.variances.array().sqrt();
+    signals->shape_norm = std::sqrt(units.square().mean());
+    signals->clamped = static_cast<int>((units.abs() > 2.999f).count());
   }
   result.landmarks = shape;
   if (!shape.allFinite()) {
@@ -164,10 +191,11 @@ PhotoFit ActiveShapeModel::fit_photo(const cv::Mat& image, const cv::Rect2f& box
   // errors of the two searches are partly independent, so the average is more accurate.
   Landmarks from = detail::box_start(pdm_, box, box_scale_ * start.scale, box_dx_ + start.dx,
                                      box_dy_ + start.dy, start.rotation);
-  FitResult direct = search_impl(image, false, from, 0, nullptr);
-  FitResult mirrored = search_impl(image, true, mirror_landmarks(from, image.cols), 0, nullptr);
-  Landmarks back = mirror_landmarks(mirrored.landmarks, image.cols);
   PhotoFit out;
+  FitResult direct = search_impl(image, false, from, 0, -1, nullptr, &out.direct);
+  FitResult mirrored =
+      search_impl(image, true, mirror_landmarks(from, image.cols), 0, -1, nullptr, &out.mirrored);
+  Landmarks back = mirror_landmarks(mirrored.landmarks, image.cols);
   out.start = start;
   out.fit.landmarks = 0.5f * (direct.landmarks + back);
   out.fit.quality = 0.5f * (direct.quality + mirrored.quality);
@@ -175,7 +203,134 @@ PhotoFit ActiveShapeModel::fit_photo(const cv::Mat& image, const cv::Rect2f& box
   out.quality_mirrored = mirrored.quality;
   float iod = interocular_distance(out.fit.landmarks);
   out.disagreement = iod > 0 ? (direct.landmarks - back).rowwise().norm().mean() / iod : 1.f;
+  // The pose relative to the box prior's.
+  const float side = 0.5f * (box.width + box.height);
+  const Similarity pose = align_similarity(pdm_.mean, out.fit.landmarks);
+  out.log_scale = std::log(std::max(pose.scale(), 1e-6f) / (box_scale_ * side));
+  out.offset_x = (pose.tx - (box.x + 0.5f * box.width + box_dx_ * side)) / side;
+  out.offset_y = (pose.ty - (box.y + 0.5f * box.height + box_dy_ * side)) / side;
+  out.roll = std::atan2(pose.b, pose.a);
   return out;
+}
+
+const std::vector<std::string>& photo_fit_feature_names() {
+  static const std::vector<std::string> names = {
+      "quality",         "quality_raw_min",  "quality_raw_max", "part_jaw",
+      "part_brows",      "part_nose",        "part_eyes",       "part_mouth",
+      "disagreement",    "log_disagreement", "last_step",       "prev_step",
+      "shape_norm_mean", "shape_norm_max",   "clamped",         "log_scale",
+      "abs_offset_x",    "offset_y",         "abs_roll",        "abs_start_rotation",
+      "start_shift",     "median_distance",  "agreeing",        "distance_to_cost_choice"};
+  return names;
+}
+
+namespace {
+
+float shape_distance(const Landmarks& a, const Landmarks& b) {
+  const float iod = std::max(interocular_distance(a), 1e-3f);
+  return (a - b).rowwise().norm().mean() / iod;
+}
+
+}  // namespace
+
+std::vector<float> photo_fit_features(const std::vector<PhotoFit>& all, size_t i) {
+  if (i >= all.size()) throw std::invalid_argument("photo_fit_features: candidate index out of range");
+  const PhotoFit& c = all[i];
+  std::vector<float> f;
+  f.reserve(kNumRankFeatures);
+  f.push_back(c.fit.quality);
+  f.push_back(std::min(c.direct.quality_raw, c.mirrored.quality_raw));
+  f.push_back(std::max(c.direct.quality_raw, c.mirrored.quality_raw));
+  for (int part = 0; part < 5; ++part)
+    f.push_back(0.5f * (c.direct.part_quality[part] + c.mirrored.part_quality[part]));
+  f.push_back(c.disagreement / 0.08f);
+  f.push_back(std::log(c.disagreement + 0.005f));
+  f.push_back(0.5f * (c.direct.last_step + c.mirrored.last_step));
+  f.push_back(0.5f * (c.direct.prev_step + c.mirrored.prev_step));
+  f.push_back(0.5f * (c.direct.shape_norm + c.mirrored.shape_norm));
+  f.push_back(std::max(c.direct.shape_norm, c.mirrored.shape_norm));
+  f.push_back(0.5f * static_cast<float>(c.direct.clamped + c.mirrored.clamped));
+  f.push_back(c.log_scale);
+  f.push_back(std::abs(c.offset_x));
+  f.push_back(c.offset_y);
+  f.push_back(std::abs(c.roll));
+  f.push_back(std::abs(c.start.rotation));
+  f.push_back(std::abs(c.start.scale - 1.f) + std::abs(c.start.dx) + std::abs(c.start.dy));
+  // Agreement with the other candidates: wrong minima are scattered, right ones coincide.
+  std::vector<float> d;
+  size_t cost_choice = 0;
+  for (size_t j = 0; j < all.size(); ++j) {
+    if (photo_fit_cost(all[j], kDefaultDisagreementWeight) <
+        photo_fit_cost(all[cost_choice], kDefaultDisagreementWeight))
+      cost_choice = j;
+    if (j != i) d.push_back(shape_distance(c.fit.landmarks, all[j].fit.landmarks));
+  }
+  float median = 0.f, agreeing = 0.f;
+  if (!d.empty()) {
+    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+    median = d[d.size() / 2];
+    for (float x : d) agreeing += x < 0.04f;
+    agreeing /= static_cast<float>(d.size());
+  }
+  f.push_back(median);
+  f.push_back(agreeing);
+  f.push_back(shape_distance(c.fit.landmarks, all[cost_choice].fit.landmarks));
+  return f;
+}
+
+bool StartRanker::valid() const {
+  const size_t n = kNumRankFeatures;
+  if (mean.size() != n || scale.size() != n || weights.size() != n || starts.empty()) return false;
+  for (size_t k = 0; k < n; ++k)
+    if (!std::isfinite(mean[k]) || !std::isfinite(weights[k]) || !(scale[k] > 0) || !std::isfinite(scale[k]))
+      return false;
+  for (const BoxStart& s : starts)
+    if (!std::isfinite(s.scale) || !(s.scale > 0) || !std::isfinite(s.dx) || !std::isfinite(s.dy) ||
+        !std::isfinite(s.rotation))
+      return false;
+  return std::isfinite(bias);
+}
+
+float StartRanker::predict(const std::vector<PhotoFit>& all, size_t i) const {
+  const std::vector<float> f = photo_fit_features(all, i);
+  float y = bias;
+  for (int k = 0; k < kNumRankFeatures; ++k) y += weights[k] * (f[k] - mean[k]) / scale[k];
+  return y;
+}
+
+void ActiveShapeModel::set_ranker(StartRanker ranker) {
+  if (!ranker.valid()) throw std::invalid_argument("ASM: invalid start ranker");
+  ranker_ = std::move(ranker);
+  box_starts_ = ranker_.starts;
+  use_ranker_ = true;
+}
+
+void ActiveShapeModel::set_use_ranker(bool use) {
+  use_ranker_ = use && ranker_.valid();
+  box_starts_ = use_ranker_ ? ranker_.starts : default_box_starts();
+}
+
+std::vector<PhotoFit> ActiveShapeModel::fit_photo_candidates(const cv::Mat& image,
+                                                             const cv::Rect2f& box) const {
+  std::vector<PhotoFit> all;
+  all.reserve(box_starts_.size());
+  for (const BoxStart& s : box_starts_) all.push_back(fit_photo(image, box, s));
+  return all;
+}
+
+size_t ActiveShapeModel::choose_candidate(const std::vector<PhotoFit>& all) const {
+  if (all.empty()) throw std::invalid_argument("ASM: no photo-fit candidate to choose from");
+  size_t best = 0;
+  float best_score = 0.f;
+  for (size_t i = 0; i < all.size(); ++i) {
+    const float score =
+        uses_ranker() ? ranker_.predict(all, i) : photo_fit_cost(all[i], disagreement_weight_);
+    if (i == 0 || score < best_score) {
+      best = i;
+      best_score = score;
+    }
+  }
+  return best;
 }
 
 float photo_fit_cost(const PhotoFit& fit, float disagreement_weight) {
@@ -185,23 +340,15 @@ float photo_fit_cost(const PhotoFit& fit, float disagreement_weight) {
 void ActiveShapeModel::set_box_starts(std::vector<BoxStart> starts) {
   if (starts.empty()) throw std::invalid_argument("ASM: at least one box start is needed");
   box_starts_ = std::move(starts);
+  use_ranker_ = false;  // the ranker was trained for its own starts only
 }
 
 FitResult ActiveShapeModel::fit(const cv::Mat& image, const cv::Rect2f& box) const {
   // Several starts, chosen by the model's own cost: a single start from a detector box sometimes
   // falls into a wrong minimum (turned or profile faces, boxes off the face). Tracking (fit_from)
   // runs one search only.
-  PhotoFit best;
-  float best_cost = 0.f;
-  for (size_t i = 0; i < box_starts_.size(); ++i) {
-    PhotoFit candidate = fit_photo(image, box, box_starts_[i]);
-    float cost = photo_fit_cost(candidate, disagreement_weight_);
-    if (i == 0 || cost < best_cost) {
-      best = candidate;
-      best_cost = cost;
-    }
-  }
-  return best.fit;
+  const std::vector<PhotoFit> all = fit_photo_candidates(image, box);
+  return all[choose_candidate(all)].fit;
 }
 
 std::vector<BoxStart> default_box_starts() {
@@ -212,7 +359,10 @@ std::vector<BoxStart> default_box_starts() {
 }
 
 FitResult ActiveShapeModel::fit_from(const cv::Mat& image, const Landmarks& start) const {
-  return search(image, start, tracking_first_stage_);
+  check_image(image);
+  if (!start.allFinite()) throw std::invalid_argument("start shape is not finite");
+  // Tracking ends at the quality stage: later stages are for photo fits only.
+  return search_impl(image, false, start, tracking_first_stage_, quality_stage_ + 1, nullptr);
 }
 
 std::string default_asm_model_path() { return std::string(TOONFACE_TRACKING_MODEL_DIR) + "/asm68.tfasm"; }
@@ -224,7 +374,11 @@ std::string default_asm_model_path() { return std::string(TOONFACE_TRACKING_MODE
 namespace {
 
 constexpr char kMagic[8] = {'T', 'F', 'A', 'S', 'M', '6', '8', '\0'};
+// Version 1: the model, quality read at the last stage. Version 2 adds the quality stage (later stages
+// are photo-only) and an optional StartRanker section. A model that needs neither is still written as
+// version 1, byte for byte.
 constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion2 = 2;
 
 class Writer {
  public:
@@ -310,7 +464,8 @@ class Reader {
 void ActiveShapeModel::save(const std::string& path) const {
   Writer w;
   w.bytes(kMagic, 8);
-  w.u32(kVersion);
+  const bool v2 = ranker_.valid() || quality_stage_ != static_cast<int>(stages_.size()) - 1;
+  w.u32(v2 ? kVersion2 : kVersion);
   w.u32(kNumLandmarks);
   const int k = pdm_.num_modes(), d = 2 * kNumLandmarks;
   w.u32(static_cast<uint32_t>(k));
@@ -339,6 +494,24 @@ void ActiveShapeModel::save(const std::string& path) const {
   }
   w.floats(quality_weights_.data(), quality_weights_.size());
   w.f32(quality_bias_);
+  if (v2) {
+    w.u32(static_cast<uint32_t>(quality_stage_));
+    w.u32(ranker_.valid() ? 1u : 0u);
+  }
+  if (ranker_.valid()) {
+    w.u32(kNumRankFeatures);
+    w.floats(ranker_.mean.data(), kNumRankFeatures);
+    w.floats(ranker_.scale.data(), kNumRankFeatures);
+    w.floats(ranker_.weights.data(), kNumRankFeatures);
+    w.f32(ranker_.bias);
+    w.u32(static_cast<uint32_t>(ranker_.starts.size()));
+    for (const BoxStart& b : ranker_.starts) {
+      w.f32(b.scale);
+      w.f32(b.dx);
+      w.f32(b.dy);
+      w.f32(b.rotation);
+    }
+  }
   uint64_t sum = fnv1a(w.data().data(), w.data().size());
   w.bytes(&sum, 8);
   std::ofstream out(path, std::ios::binary);
@@ -361,9 +534,9 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
   if (buf.size() < 20) throw std::runtime_error("ASM model '" + path + "' is truncated");
   uint32_t version;
   std::memcpy(&version, buf.data() + 8, 4);
-  if (version != kVersion)
+  if (version != kVersion && version != kVersion2)
     throw std::runtime_error("ASM model '" + path + "' has version " + std::to_string(version) +
-                             ", expected " + std::to_string(kVersion));
+                             ", expected " + std::to_string(kVersion) + " or " + std::to_string(kVersion2));
   Reader r(buf, buf.size() - 8, path);
   char magic[8];
   r.bytes(magic, 8);
@@ -405,9 +578,47 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
     r.floats(st.step_mean.data(), m_out);
     m.stages_.push_back(std::move(st));
   }
+  // The quality stage comes after the quality weights in the file, but their size depends on it: every
+  // stage has the same descriptor size when the grids match, which load() requires of version 2 files.
+  m.quality_stage_ = n - 1;
   m.quality_weights_.resize(m.stages_.back().descriptor_size());
   r.floats(m.quality_weights_.data(), m.quality_weights_.size());
   m.quality_bias_ = r.f32();
+  bool has_ranker = false;
+  if (version == kVersion2) {
+    m.quality_stage_ = static_cast<int>(r.count(static_cast<uint32_t>(n - 1), "quality stage"));
+    if (m.stages_[m.quality_stage_].descriptor_size() != m.stages_.back().descriptor_size())
+      throw std::runtime_error("ASM model '" + path + "' is corrupt (quality stage descriptor size)");
+    has_ranker = r.count(1, "ranker flag") == 1;
+  }
+  if (has_ranker) {
+    const uint32_t nf = r.u32();
+    if (nf != kNumRankFeatures)
+      throw std::runtime_error("ASM model '" + path + "' has a start ranker of " + std::to_string(nf) +
+                               " features; this build expects " + std::to_string(kNumRankFeatures));
+    StartRanker& ranker = m.ranker_;
+    ranker.mean.resize(nf);
+    ranker.scale.resize(nf);
+    ranker.weights.resize(nf);
+    r.floats(ranker.mean.data(), nf);
+    r.floats(ranker.scale.data(), nf);
+    r.floats(ranker.weights.data(), nf);
+    ranker.bias = r.f32();
+    const uint32_t ns = r.count(256, "start count");
+    for (uint32_t i = 0; i < ns; ++i) {
+      BoxStart b;
+      b.scale = r.f32();
+      b.dx = r.f32();
+      b.dy = r.f32();
+      b.rotation = r.f32();
+      ranker.starts.push_back(b);
+    }
+    if (!ranker.valid())
+      throw std::runtime_error("ASM model '" + path +
+                               "' is corrupt (bad start ranker: scales must be "
+                               "positive and at least one start is needed)");
+    m.box_starts_ = ranker.starts;
+  }
   if (r.pos() != buf.size() - 8)
     throw std::runtime_error("ASM model '" + path + "' is corrupt (trailing bytes)");
   uint64_t stored;

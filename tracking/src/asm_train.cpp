@@ -191,6 +191,22 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
   log("ASM: %d starting shapes, mean NME %.4f\n", n, mean_nme());
 
   model.stages_ = opt.stages.empty() ? default_stages() : opt.stages;
+  const int num_stages = static_cast<int>(model.stages_.size());
+  if (opt.photo_stages < 0 || opt.photo_stages >= num_stages)
+    throw std::invalid_argument("ASM training: photo_stages must leave at least one tracking stage");
+  // The quality stage: the last one tracking runs (later ones are photo-only).
+  const int q_stage = num_stages - 1 - opt.photo_stages;
+  model.quality_stage_ = q_stage;
+  for (const AsmStage& st : model.stages_)
+    if (st.descriptor_size() != model.stages_.back().descriptor_size())
+      throw std::invalid_argument("ASM training: every stage needs the same descriptor grid");
+  // Good examples for the quality predictor: every per/2-th fit, described at the quality stage, with
+  // the error after that stage.
+  const int good_every = std::max(1, per / 2);
+  std::vector<int> good;
+  for (int j = 0; j < n; j += good_every) good.push_back(j);
+  RowMatrix good_x;
+  std::vector<float> good_y;
   RowMatrix phi;
   for (size_t s = 0; s < model.stages_.size(); ++s) {
     AsmStage& st = model.stages_[s];
@@ -211,17 +227,22 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
       Eigen::VectorXf step = st.update * phi.row(j).transpose() + st.step_mean;
       shapes[j] = detail::apply_step(pdm, model.basis_, poses[j], shapes[j], step);
     });
-    log("ASM: stage %zu (face %.0f px, cells %.0f px, %d dims): mean NME %.4f\n", s, st.frame_iod, st.cell, d,
-        mean_nme());
+    if (static_cast<int>(s) == q_stage) {
+      good_x.resize(static_cast<int>(good.size()), d);
+      good_y.resize(good.size());
+      for (size_t g = 0; g < good.size(); ++g) {
+        good_x.row(g) = phi.row(good[g]) + st.feature_mean.transpose();  // phi was centred by the fit
+        good_y[g] = quality_target(nme(shapes[good[g]], samples[owner[good[g]]].truth));
+      }
+    }
+    log("ASM: stage %zu (face %.0f px, cells %.0f px, %d dims)%s: mean NME %.4f\n", s, st.frame_iod, st.cell,
+        d, static_cast<int>(s) > q_stage ? " photo only" : "", mean_nme());
   }
 
   // Quality: learn to predict how good a fit is from the last stage's descriptors. Good examples are
   // the fits above; bad ones are searches started far off (lost track, wrong detection).
-  const AsmStage& last = model.stages_.back();
+  const AsmStage& last = model.stages_[q_stage];
   const int d = last.descriptor_size();
-  const int good_every = std::max(1, per / 2);
-  std::vector<int> good;
-  for (int j = 0; j < n; j += good_every) good.push_back(j);
   const int nb = static_cast<int>(samples.size());
   std::vector<Landmarks> bad_starts(nb);
   for (int i = 0; i < nb; ++i) {
@@ -248,15 +269,14 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
   }
   RowMatrix qx(static_cast<int>(good.size()) + nb, d);
   Eigen::MatrixXf qy(qx.rows(), 1);
-  for (size_t g = 0; g < good.size(); ++g) {
-    qx.row(g) = phi.row(good[g]) + last.feature_mean.transpose();  // phi was centred by the fit
-    qy(g, 0) = quality_target(nme(shapes[good[g]], samples[owner[good[g]]].truth));
-  }
+  qx.topRows(static_cast<int>(good.size())) = good_x;
+  for (size_t g = 0; g < good.size(); ++g) qy(g, 0) = good_y[g];
   model.quality_weights_.resize(0);
   parallel_for(nb, opt.threads, [&](int i) {
     const Sample& smp = samples[i];
     std::vector<float> features;
-    FitResult r = model.search_impl(faces[smp.face].image, smp.mirrored, bad_starts[i], 0, &features);
+    FitResult r =
+        model.search_impl(faces[smp.face].image, smp.mirrored, bad_starts[i], 0, q_stage + 1, &features);
     int row = static_cast<int>(good.size()) + i;
     qx.row(row) = Eigen::Map<const Eigen::RowVectorXf>(features.data(), d);
     qy(row, 0) = quality_target(nme(r.landmarks, smp.truth));

@@ -54,10 +54,10 @@ BlinkWeights BlinkEstimator::estimate(const PixelLandmarks& u, const HeadPose& p
     double c =
         std::clamp((open - corrected_ear(u, pose, left_eye)) / std::max(open - closed, 1e-9), 0.0, 1.0);
     const double open_image = left_eye ? open_image_.left : open_image_.right;
-    if (openness && open_image > 0) {
+    // A calibration frame whose eyes did not look open to the image measure: do not trust it.
+    if (openness && open_image >= 0.25) {
       const double seen = left_eye ? openness->left : openness->right;
-      const double span = (1.0 - options_.closed_openness_fraction) * open_image;
-      c = std::max(c, std::clamp((open_image - seen) / std::max(span, 1e-9), 0.0, 1.0));
+      c = std::max(c, std::clamp((open_image - seen) / open_image, 0.0, 1.0));
     }
     return c;
   };

@@ -83,6 +83,8 @@ namespace {
 constexpr int kTemplateEye = 32;  // eye width in patch pixels: patches of 48 x 32
 constexpr int kMargin = 6;        // the template is the patch without this border
 constexpr int kSearch = 2;        // shifts searched around the template's place
+// The similarity left when the lid covers the iris (the lash line and the skin around still match).
+constexpr double kClosedSimilarity = 0.35;
 
 }  // namespace
 
@@ -102,7 +104,8 @@ EyeOpenness EyeTemplates::measure(const cv::Mat& image, const Landmarks& landmar
     cv::matchTemplate(patch(search), left_eye ? left_ : right_, score, cv::TM_CCOEFF_NORMED);
     double best = 0.0;
     cv::minMaxLoc(score, nullptr, &best);
-    return std::isfinite(best) ? std::clamp(best, 0.0, 1.0) : 0.0;
+    if (!std::isfinite(best)) return 0.0;
+    return std::clamp((best - kClosedSimilarity) / (1.0 - kClosedSimilarity), 0.0, 1.0);
   };
   return {similarity(true), similarity(false)};
 }

@@ -29,10 +29,16 @@ std::vector<FaceFile> list_face_files(const std::string& dir) {
   return faces;
 }
 
-std::vector<FaceFile> select_faces(const std::vector<std::string>& dirs, FaceSplit split, int holdout_every) {
-  if (split == FaceSplit::validation && (holdout_every < 4 || holdout_every % 2 != 0))
+std::vector<FaceFile> select_faces(const std::vector<std::string>& dirs, FaceSplit split, int holdout_every,
+                                   int validation_fold) {
+  const bool uses_fold = split == FaceSplit::validation || split == FaceSplit::training_minus_validation;
+  if (uses_fold && validation_fold < 0 && (holdout_every < 4 || holdout_every % 2 != 0))
     throw std::invalid_argument("the validation split needs an even --holdout-every of at least 4, not " +
                                 std::to_string(holdout_every));
+  if (uses_fold && validation_fold < 0) validation_fold = holdout_every / 2 - 1;
+  if (uses_fold && (holdout_every < 2 || validation_fold > holdout_every - 2))
+    throw std::invalid_argument("validation fold " + std::to_string(validation_fold) +
+                                " is not a training index in [0, " + std::to_string(holdout_every - 2) + "]");
   std::vector<FaceFile> out;
   for (const std::string& dir : dirs) {
     std::vector<FaceFile> faces = list_face_files(dir);
@@ -40,7 +46,8 @@ std::vector<FaceFile> select_faces(const std::vector<std::string>& dirs, FaceSpl
       const int r = holdout_every > 0 ? static_cast<int>(i % holdout_every) : -1;
       const bool held = r == holdout_every - 1;
       bool take = split == FaceSplit::all || (split == FaceSplit::holdout) == held;
-      if (split == FaceSplit::validation) take = r == holdout_every / 2 - 1;
+      if (split == FaceSplit::validation) take = r == validation_fold;
+      if (split == FaceSplit::training_minus_validation) take = !held && r != validation_fold;
       if (take) out.push_back(faces[i]);
     }
   }

@@ -93,6 +93,10 @@ struct AsmTrainOptions {
   unsigned seed = 1;
   int threads = 2;
   std::vector<AsmStage> stages;  ///< empty = the default coarse-to-fine schedule
+  /// Trailing stages that only photo fits run: tracking (fit_from) stops before them, at the stage
+  /// whose descriptors the quality predictor reads. A finer last stage for photos without slowing
+  /// tracking.
+  int photo_stages = 0;
   bool verbose = true;
 };
 
@@ -110,6 +114,19 @@ struct BoxStart {
   float scale = 1.f, dx = 0.f, dy = 0.f, rotation = 0.f;
 };
 
+/// What one search tells about itself beyond its shape and quality: the model's own signals, used to
+/// rank photo-fit candidates (StartRanker). No ground truth.
+struct SearchSignals {
+  float quality_raw = 0.f;  ///< the quality predictor's output before clamping to [0, 1]
+  /// The quality's terms summed per face part (jaw 0-16, brows 17-26, nose 27-35, eyes 36-47, mouth
+  /// 48-67), without the bias: which part looks wrong.
+  float part_quality[5] = {0.f, 0.f, 0.f, 0.f, 0.f};
+  float last_step = 0.f;   ///< mean landmark motion of the last stage, in eye distances (convergence)
+  float prev_step = 0.f;   ///< the same for the stage before
+  float shape_norm = 0.f;  ///< RMS of the final shape parameters in units of sqrt(lambda)
+  int clamped = 0;         ///< final shape parameters at the +-3 sqrt(lambda) limit
+};
+
 /// A photo fit from one start: the two searches (the image and its mirror image) and their average.
 struct PhotoFit {
   BoxStart start;
@@ -118,6 +135,34 @@ struct PhotoFit {
   /// NME between the two searches' shapes. A search caught in a wrong minimum rarely finds the same
   /// wrong shape in the mirror image, so a large disagreement marks a bad fit.
   float disagreement = 0.f;
+  SearchSignals direct, mirrored;  ///< each search's signals
+  /// The averaged shape's pose relative to the box prior: log of its scale over the prior's, its
+  /// centre's offset in box sides, its roll (radians).
+  float log_scale = 0.f, offset_x = 0.f, offset_y = 0.f, roll = 0.f;
+};
+
+/// The number of features a StartRanker weighs (photo_fit_features()).
+inline constexpr int kNumRankFeatures = 24;
+
+/// \brief The names of photo_fit_features(), in order (CSV headers, the notes).
+const std::vector<std::string>& photo_fit_feature_names();
+
+/// \brief The features of candidate \p i among the photo fits \p all of one face (the model's own
+/// signals, no ground truth): qualities, part qualities, disagreement, convergence, shape
+/// plausibility, pose relative to the box, the start, and the agreement with the other candidates.
+/// \pre i < all.size().
+std::vector<float> photo_fit_features(const std::vector<PhotoFit>& all, size_t i);
+
+/// A learned choice among a face's photo-fit candidates: a linear predictor of each candidate's NME
+/// (lower is better) on its standardized photo_fit_features(), and the starts it was trained to choose
+/// among. Ensures (when valid()) finite weights and positive scales.
+struct StartRanker {
+  std::vector<float> mean, scale, weights;  ///< kNumRankFeatures each
+  float bias = 0.f;
+  std::vector<BoxStart> starts;  ///< the starts fit() tries with this ranker
+  bool valid() const;
+  /// \brief The predicted error of candidate \p i of \p all. \pre valid(), i < all.size().
+  float predict(const std::vector<PhotoFit>& all, size_t i) const;
 };
 
 /// \brief The model's own cost of a photo fit (lower is better, no ground truth): the missing quality
@@ -130,6 +175,20 @@ std::vector<BoxStart> default_box_starts();
 
 /// The default disagreement weight of fit()'s choice (chosen with default_box_starts()).
 inline constexpr float kDefaultDisagreementWeight = 1.f;
+
+/// One face's photo-fit candidates (one per start, in the same order for every face) and their
+/// errors against the ground truth: the training data of a StartRanker.
+struct RankerFace {
+  std::vector<PhotoFit> candidates;
+  std::vector<float> nme;
+};
+
+/// \brief Fits a StartRanker choosing among \p starts: ridge regression (strength \p ridge, relative
+/// to the number of rows, on standardized features) of each candidate's NME, clipped at \p nme_clip,
+/// on photo_fit_features() over each face's candidates. \pre every face has one candidate per start.
+/// \throw std::invalid_argument for no faces, mismatched candidate counts or a bad ridge.
+StartRanker fit_start_ranker(const std::vector<RankerFace>& faces, const std::vector<BoxStart>& starts,
+                             float ridge = 0.1f, float nme_clip = 0.15f);
 
 /// The Active Shape Model landmark fitter. Loaded once, then answers fits from any thread.
 class ActiveShapeModel final : public LandmarkFitter {
@@ -146,6 +205,8 @@ class ActiveShapeModel final : public LandmarkFitter {
   /// box_starts(), keeping the one of lowest photo_fit_cost(). Tracking (fit_from) is not affected.
   /// \throw std::invalid_argument for an empty or non-8-bit image or an empty box.
   FitResult fit(const cv::Mat& image, const cv::Rect2f& box) const override;
+  /// \brief Tracking: one search from \p start, from tracking_first_stage() through quality_stage()
+  /// (the photo-only stages are skipped). \throw std::invalid_argument for a bad image or start.
   FitResult fit_from(const cv::Mat& image, const Landmarks& start) const override;
   float lost_quality() const override { return 0.5f; }
   std::string name() const override { return "asm"; }
@@ -155,14 +216,33 @@ class ActiveShapeModel final : public LandmarkFitter {
   /// \brief The searches of the image and of its mirror image from one start in \p box, averaged.
   /// \throw std::invalid_argument for an empty or non-8-bit image or an empty box.
   PhotoFit fit_photo(const cv::Mat& image, const cv::Rect2f& box, const BoxStart& start = {}) const;
-  /// The starts fit() tries (default: default_box_starts()). \pre non-empty.
+  /// The starts fit() tries: the ranker's when the model has one, else default_box_starts().
   const std::vector<BoxStart>& box_starts() const { return box_starts_; }
+  /// \brief Replaces the starts; fit() then chooses among them by photo_fit_cost() (the ranker is
+  /// off: it was trained for its own starts). \throw std::invalid_argument if \p starts is empty.
   void set_box_starts(std::vector<BoxStart> starts);
   /// The disagreement weight of fit()'s choice among its starts (photo_fit_cost).
   float disagreement_weight() const { return disagreement_weight_; }
   void set_disagreement_weight(float weight) { disagreement_weight_ = weight; }
+  /// \brief The photo fits of every start of box_starts() (fit() chooses among them).
+  std::vector<PhotoFit> fit_photo_candidates(const cv::Mat& image, const cv::Rect2f& box) const;
+  /// \brief The index of the candidate fit() keeps: the ranker's lowest predicted error when the
+  /// model has a ranker (and it is enabled), else the lowest photo_fit_cost(). \pre all non-empty.
+  size_t choose_candidate(const std::vector<PhotoFit>& all) const;
+  /// The learned ranker stored in the model file (version 2), or nullptr (version 1 files).
+  const StartRanker* ranker() const { return ranker_.valid() ? &ranker_ : nullptr; }
+  /// \brief Adds (or replaces) the ranker: fit() then tries its starts and chooses by it; save()
+  /// writes it. \throw std::invalid_argument if !ranker.valid().
+  void set_ranker(StartRanker ranker);
+  /// \brief On (when there is a ranker): its starts and choice. Off: the hand-made cost over
+  /// default_box_starts(). The ranker stays in the model (save() writes it).
+  void set_use_ranker(bool use);
+  bool uses_ranker() const { return use_ranker_ && ranker_.valid(); }
   /// \brief Runs the search from \p start through stages [first_stage, end).
   FitResult search(const cv::Mat& image, const Landmarks& start, int first_stage = 0) const;
+  /// The stage whose descriptors the quality predictor reads; fit_from() (tracking) ends there, the
+  /// stages after it are for photo fits only (none in version 1 model files).
+  int quality_stage() const { return quality_stage_; }
 
   const PointDistributionModel& pdm() const { return pdm_; }
   const std::vector<AsmStage>& stages() const { return stages_; }
@@ -175,10 +255,11 @@ class ActiveShapeModel final : public LandmarkFitter {
   void set_reuse_frames(bool reuse) { reuse_frames_ = reuse; }
 
  private:
-  /// The search on \p image (or its mirror image: training), optionally returning the last stage's
-  /// descriptors.
+  /// The search on \p image (or its mirror image) through stages [first_stage, end_stage) (-1 = all),
+  /// optionally returning the quality stage's descriptors (training) and the search's signals.
   FitResult search_impl(const cv::Mat& image, bool mirrored, const Landmarks& start, int first_stage,
-                        std::vector<float>* last_features) const;
+                        int end_stage, std::vector<float>* last_features,
+                        SearchSignals* signals = nullptr) const;
 
   PointDistributionModel pdm_;
   Eigen::MatrixXf basis_;  ///< 136 x m orthonormal tangent basis: similarity (4) + shape modes
@@ -189,9 +270,12 @@ class ActiveShapeModel final : public LandmarkFitter {
   Eigen::VectorXf quality_weights_;
   float quality_bias_ = 0.f;
   int tracking_first_stage_ = 1;
+  int quality_stage_ = 0;  ///< set by load() and train()
   bool reuse_frames_ = true;
   std::vector<BoxStart> box_starts_ = default_box_starts();
   float disagreement_weight_ = kDefaultDisagreementWeight;
+  StartRanker ranker_;  ///< empty (not valid) = none
+  bool use_ranker_ = true;
 };
 
 /// \brief The default path of the committed model (tracking/models/asm68.tfasm in the source tree).

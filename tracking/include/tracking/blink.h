@@ -24,12 +24,11 @@ struct BlinkOptions {
   /// trackers close a winking eye only partly (Yale winks: differences of 0.05-0.3).
   double symmetric_band = 0.04;
   double blend_band = 0.08;
-  /// A closed eye's image openness as a fraction of the calibrated open one (the lash line left).
-  double closed_openness_fraction = 0.35;
 };
 
-/// \brief How open each eye looks in the image (see eye_openness.h): the dark iris height between the
-/// lids over the eye width. Measured outside (it needs the image), passed to BlinkEstimator.
+/// \brief How open each eye looks in the image, on a scale where 0 is a closed eye and a typical open
+/// eye is about 1 (EyeOpennessModel::measure(), EyeTemplates::measure()). Measured outside (it needs
+/// the image), passed to BlinkEstimator, which takes each eye's calibrated value as its open state.
 struct EyeOpenness {
   double left = 0.0;   ///< the subject's left eye (points 42-47)
   double right = 0.0;  ///< points 36-41

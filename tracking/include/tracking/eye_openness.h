@@ -27,8 +27,9 @@ double eye_openness(const cv::Mat& image, const Landmarks& landmarks, bool left_
 
 /// \brief How much each eye still looks like it did open: per eye, the normalized cross-correlation
 /// of its patch with the same eye's patch from a frame with open eyes (calibration), best over shifts
-/// of +-2 patch pixels. About 0.7-1 for the open eye (lighting and small pose changes), lower when the
-/// lid covers the iris. Robust where the dark-run openness is fooled by lashes, creases and shadows.
+/// of +-2 patch pixels, 0.35 (a closed eye) mapped to 0. The correlation is about 0.7-1 for the open eye
+/// (lighting and small pose changes), lower when the lid covers the iris. Robust where the dark-run openness
+/// is fooled by lashes, creases and shadows.
 ///
 /// Represents: the two open-eye templates of one user. Requires calibration before measure().
 class EyeTemplates {
@@ -36,7 +37,8 @@ class EyeTemplates {
   /// \brief Takes both eyes' open templates from \p image. \throw std::invalid_argument as eye_patch().
   void calibrate(const cv::Mat& image, const Landmarks& landmarks);
   bool calibrated() const { return !left_.empty() && !right_.empty(); }
-  /// \brief The similarity of each eye to its template, in [0, 1] (negative correlations give 0).
+  /// \brief The similarity of each eye to its template on the EyeOpenness scale: 1 for the template
+  /// itself, 0 at or below the similarity of a closed eye (0.35).
   /// \throw std::logic_error before calibrate(); std::invalid_argument as eye_patch().
   EyeOpenness measure(const cv::Mat& image, const Landmarks& landmarks) const;
 

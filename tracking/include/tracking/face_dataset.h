@@ -21,15 +21,20 @@ std::vector<FaceFile> list_face_files(const std::string& dir);
 /// tuning choices without touching the held-out ones: the faces at index i % holdout_every ==
 /// holdout_every / 2 - 1 (4, 14, 24... for 10). `train-asm --holdout-every 5` trains without both
 /// (indices 4 and 9 mod 10), which is how the validation model is made (docs/notes-tracking.md).
-enum class FaceSplit { all, train, holdout, validation };
+/// Other validation folds (index r instead of holdout_every / 2 - 1) give more faces unseen by their
+/// model: `training_minus_validation` is the training faces without that fold (train-asm
+/// --validation-fold r), `validation` the fold itself.
+enum class FaceSplit { all, train, holdout, validation, training_minus_validation };
 
 /// Every holdout_every-th face of each folder (by sorted name: indices 9, 19, 29... for 10) is held out
 /// for validation and never used for training.
 inline constexpr int kHoldoutEvery = 10;
 
-/// \brief The faces of \p dirs (each listed by list_face_files) in \p split.
-/// \throw std::invalid_argument for the validation split with an odd or too small holdout_every.
+/// \brief The faces of \p dirs (each listed by list_face_files) in \p split. \p validation_fold is
+/// the index (mod holdout_every) of the validation faces; -1 = holdout_every / 2 - 1.
+/// \throw std::invalid_argument for the validation splits with an odd or too small holdout_every
+/// (default fold) or a fold outside [0, holdout_every - 2].
 std::vector<FaceFile> select_faces(const std::vector<std::string>& dirs, FaceSplit split,
-                                   int holdout_every = kHoldoutEvery);
+                                   int holdout_every = kHoldoutEvery, int validation_fold = -1);
 
 }  // namespace toonface

@@ -1,0 +1,402 @@
+// toonface train-eyes DIR... -o MODEL: trains the learned eye-openness measure on annotated photos.
+// toonface eval-eyes DIR... --report R.json: how well it (and the tracker's own eye aspect ratio)
+// tells the annotated lid gap, on the held-out or validation faces.
+#include "commands.h"
+#include "common.h"
+#include "face_photos.h"
+#include "tracking/asm.h"
+#include "tracking/blink.h"
+#include "tracking/eye_openness_model.h"
+#include "tracking/face_dataset.h"
+#include "tracking/landmark_tracker.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <set>
+
+namespace toonface::cli {
+
+namespace {
+
+/// The faces of the training split, without the validation faces when \p without_validation.
+std::vector<FaceFile> training_faces(const std::vector<std::string>& dirs, bool without_validation) {
+  std::vector<FaceFile> train = select_faces(dirs, FaceSplit::train);
+  if (!without_validation) return train;
+  std::set<std::string> skip;
+  for (const FaceFile& f : select_faces(dirs, FaceSplit::validation)) skip.insert(f.pts);
+  std::erase_if(train, [&skip](const FaceFile& f) { return skip.count(f.pts) > 0; });
+  return train;
+}
+
+cv::Mat read_grey(const std::string& path) {
+  cv::Mat grey;
+  cv::cvtColor(read_image(path), grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+/// Area under the ROC curve of \p score telling closed (positive) from open eyes: the chance that a
+/// closed eye scores lower (more closed) than an open one; ties count half.
+double closed_auc(const std::vector<double>& closed_scores, const std::vector<double>& open_scores) {
+  if (closed_scores.empty() || open_scores.empty()) return 0.0;
+  double wins = 0;
+  for (double c : closed_scores)
+    for (double o : open_scores) wins += c < o ? 1.0 : (c == o ? 0.5 : 0.0);
+  return wins / (static_cast<double>(closed_scores.size()) * static_cast<double>(open_scores.size()));
+}
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const auto n = static_cast<double>(a.size());
+  if (a.size() < 2) return 0.0;
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i], mb += b[i];
+  ma /= n, mb /= n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+}  // namespace
+
+void add_eyes_commands(CLI::App& app) {
+  struct TrainArgs {
+    std::vector<std::string> dirs;
+    std::string output, report;
+    bool without_validation = false;
+    unsigned seed = 1;
+    int cv_folds = 0;
+    double test_jitter_sd = 0.08;
+    bool no_face_placement = false;
+    std::string closed_examples;
+    std::string placement = "both";
+    EyeSampleOptions samples;
+    EyeTrainOptions train;
+  };
+  auto t = std::make_shared<TrainArgs>();
+  CLI::App* train = app.add_subcommand(
+      "train-eyes",
+      "Train the eye-openness model on NAME.jpg|png + NAME.pts photos (the training split of train-asm: "
+      "every 10th face of each folder is held out)");
+  train->add_option("dirs", t->dirs, "folders of annotated photos (e.g. 300w/afw 300w/helen-train)")
+      ->required();
+  train->add_option("-o,--output", t->output, "model file to write (trained on all the training faces)");
+  train->add_option("--ridge", t->train.ridge, "ridge penalty per sample (on standardized descriptors)")
+      ->check(CLI::PositiveNumber);
+  train->add_option("--closed-weight", t->train.closed_weight, "weight of nearly closed eyes (gap < 0.1)")
+      ->check(CLI::PositiveNumber);
+  train->add_option("--cell", t->train.cell, "HOG cell size, 4 or 8 px")->check(CLI::IsMember({4, 8}));
+  train->add_option("--hidden", t->train.hidden, "hidden units of a small network (0: linear ridge)")
+      ->check(CLI::Range(0, 256));
+  train->add_option("--epochs", t->train.epochs, "network training passes")->check(CLI::Range(1, 500));
+  train->add_option("--learning-rate", t->train.learning_rate, "network Adam step")
+      ->check(CLI::PositiveNumber);
+  train->add_option("--weight-decay", t->train.weight_decay, "network L2 penalty")
+      ->check(CLI::NonNegativeNumber);
+  train->add_flag("--without-validation", t->without_validation,
+                  "also leave out the validation faces (to choose options with eval-eyes --validation)");
+  train->add_option("--jitters", t->samples.jitters, "extra patches per eye with jittered corners")
+      ->check(CLI::Range(0, 20));
+  train->add_option("--jitter-sd", t->samples.jitter_sd, "corner jitter in eye widths")
+      ->check(CLI::Range(0.0, 0.5));
+  train->add_option("--seed", t->seed, "random seed (training is deterministic for a seed)");
+  train
+      ->add_option("--cv-folds", t->cv_folds,
+                   "cross-validate over K folds of the training faces first (needs --report)")
+      ->check(CLI::Range(2, 20));
+  train
+      ->add_option("--test-jitter-sd", t->test_jitter_sd,
+                   "corner jitter of the cross-validation's test patches, in eye widths (a tracker's error)")
+      ->check(CLI::Range(0.0, 0.5));
+  train->add_option("--report", t->report, "JSON report of the cross-validation");
+  train->add_flag("--synthetic-closed", t->samples.synthetic_closed,
+                  "also train on a painted-closed copy of each clearly open eye (labelled closed)");
+  train->add_option("--closed-examples", t->closed_examples,
+                    "write a PNG of the first N faces' eyes, open and painted closed, to check the painting");
+  train->add_flag("--no-face-placement", t->no_face_placement,
+                  "train on patches at the annotated eye corners only (not also at the face-placed ones)");
+  train->add_option("--placement", t->placement, "the cross-validation's patch placement: own, face or both")
+      ->check(CLI::IsMember({"own", "face", "both"}));
+  train->callback([t] {
+    const auto start = std::chrono::steady_clock::now();
+    if (t->cv_folds > 0 && t->report.empty()) throw std::invalid_argument("--cv-folds needs --report");
+    if (t->cv_folds == 0 && t->output.empty())
+      throw std::invalid_argument("train-eyes needs -o MODEL or --cv-folds");
+    const std::vector<FaceFile> files = training_faces(t->dirs, t->without_validation);
+    struct Face {
+      cv::Mat grey;
+      Landmarks truth;
+    };
+    std::vector<Face> faces;
+    ProgressBar bar("reading", static_cast<long>(files.size()));
+    for (const FaceFile& f : files) {
+      faces.push_back({read_grey(f.image), read_pts(f.pts)});
+      bar.update(static_cast<long>(faces.size()));
+    }
+    bar.finish();
+    if (!t->closed_examples.empty()) {
+      std::vector<cv::Mat> rows;
+      for (std::size_t i = 0; i < faces.size() && rows.size() < 12; ++i) {
+        std::vector<cv::Mat> tiles;
+        for (bool left : {false, true}) {
+          tiles.push_back(canonical_eye_patch(faces[i].grey, faces[i].truth, left));
+          tiles.push_back(
+              canonical_eye_patch(close_eye(faces[i].grey, faces[i].truth, left), faces[i].truth, left));
+        }
+        cv::Mat row;
+        cv::hconcat(tiles, row);
+        rows.push_back(row);
+      }
+      cv::Mat mosaic;
+      cv::vconcat(rows, mosaic);
+      cv::resize(mosaic, mosaic, cv::Size(), 3, 3, cv::INTER_NEAREST);
+      if (!cv::imwrite(t->closed_examples, mosaic))
+        throw std::runtime_error("cannot write '" + t->closed_examples + "'");
+    }
+    // The mean face shape that places eye patches from the rest of the face (EyePlacement::face).
+    Landmarks mean_shape;
+    {
+      std::vector<Landmarks> shapes;
+      for (const Face& f : faces) shapes.push_back(f.truth);
+      generalized_procrustes(shapes, &mean_shape);
+    }
+    if (!t->no_face_placement) t->samples.mean_shape = &mean_shape;
+    const EyePlacement placement = t->placement == "own"    ? EyePlacement::own
+                                   : t->placement == "face" ? EyePlacement::face
+                                                            : EyePlacement::both;
+    std::mt19937 rng(t->seed);
+    auto samples_of = [&](auto keep) {
+      std::vector<EyeSample> samples;
+      for (std::size_t i = 0; i < faces.size(); ++i) {
+        if (!keep(i)) continue;
+        const std::vector<EyeSample> s = eye_samples(faces[i].grey, faces[i].truth, t->samples, rng);
+        samples.insert(samples.end(), s.begin(), s.end());
+      }
+      return samples;
+    };
+    std::optional<std::pair<double, double>> cv_references;
+    if (t->cv_folds > 0) {
+      // Per eye of each fold: the annotated gap and the openness the fold's model sees at corners moved
+      // as a tracker would place them.
+      std::vector<double> truth, gap, openness, raw_gap;
+      for (int k = 0; k < t->cv_folds; ++k) {
+        const auto fold = static_cast<std::size_t>(k), folds = static_cast<std::size_t>(t->cv_folds);
+        EyeOpennessModel model =
+            EyeOpennessModel::train(samples_of([&](std::size_t i) { return i % folds != fold; }), t->train);
+        model.set_mean_shape(mean_shape);
+        std::normal_distribution<float> noise(0.f, 1.f);
+        for (std::size_t i = fold; i < faces.size(); i += folds) {
+          // Every point moved as a tracker's would be, by test_jitter_sd eye widths.
+          Landmarks u = faces[i].truth;
+          const float width = 0.5f * ((u.row(39) - u.row(36)).norm() + (u.row(45) - u.row(42)).norm());
+          for (int p = 0; p < kNumLandmarks; ++p)
+            u.row(p) +=
+                Eigen::RowVector2f(noise(rng), noise(rng)) * static_cast<float>(t->test_jitter_sd) * width;
+          const EyeOpenness seen = model.measure(faces[i].grey, u, placement);
+          const double closed = model.closed_reference(), span = model.open_reference() - closed;
+          for (bool left : {false, true}) {
+            truth.push_back(lid_gap_ratio(faces[i].truth, left));
+            const Landmarks placed = placement == EyePlacement::own ? u : face_placed_eyes(mean_shape, u);
+            double g = model.predict_gap(
+                canonical_eye_patch(faces[i].grey, placement == EyePlacement::face ? placed : u, left));
+            if (placement == EyePlacement::both)
+              g = 0.5 * (g + model.predict_gap(canonical_eye_patch(faces[i].grey, placed, left)));
+            raw_gap.push_back(g);
+            openness.push_back(left ? seen.left : seen.right);
+            gap.push_back(closed + span * openness.back());  // the measured gap (clamped at the closed one)
+          }
+        }
+      }
+      double mae = 0;
+      int closed = 0, closed_found = 0, open = 0, open_false = 0;
+      std::vector<double> closed_scores, open_scores;
+      for (std::size_t i = 0; i < truth.size(); ++i) {
+        mae += std::abs(gap[i] - truth[i]);
+        if (truth[i] < 0.08) closed_scores.push_back(gap[i]);
+        if (truth[i] > 0.2) open_scores.push_back(gap[i]);
+        if (truth[i] < 0.05) ++closed, closed_found += openness[i] < 0.25;
+        if (truth[i] > 0.2) ++open, open_false += openness[i] < 0.25;
+      }
+      nlohmann::json report = {
+          {"faces", faces.size()},
+          {"folds", t->cv_folds},
+          {"eyes", truth.size()},
+          {"test_jitter_sd", t->test_jitter_sd},
+          {"ridge", t->train.ridge},
+          {"closed_weight", t->train.closed_weight},
+          {"cell", t->train.cell},
+          {"hidden", t->train.hidden},
+          {"epochs", t->train.epochs},
+          {"jitters", t->samples.jitters},
+          {"jitter_sd", t->samples.jitter_sd},
+          {"face_placement_training", !t->no_face_placement},
+          {"synthetic_closed", t->samples.synthetic_closed},
+          {"placement", t->placement},
+          {"cv_mae", mae / static_cast<double>(truth.size())},
+          {"cv_correlation", pearson(gap, truth)},
+          {"cv_closed_auc", closed_auc(closed_scores, open_scores)},
+          {"closed_eyes", closed},
+          {"closed_detected_rate", closed > 0 ? static_cast<double>(closed_found) / closed : 0.0},
+          {"open_eyes", open},
+          {"open_false_closed_rate", open > 0 ? static_cast<double>(open_false) / open : 0.0}};
+      // The references the written model gets: the cross-validated predictions of closed and open eyes.
+      std::vector<double> closed_pred, open_pred;
+      for (std::size_t i = 0; i < truth.size(); ++i) {
+        if (truth[i] < 0.05) closed_pred.push_back(raw_gap[i]);
+        if (truth[i] > 0.25) open_pred.push_back(raw_gap[i]);
+      }
+      std::sort(closed_pred.begin(), closed_pred.end());
+      std::sort(open_pred.begin(), open_pred.end());
+      if (closed_pred.empty() || open_pred.empty())
+        throw std::runtime_error("train-eyes: the cross-validation saw no closed or no open eye");
+      cv_references = {closed_pred[closed_pred.size() / 2], open_pred[open_pred.size() / 2]};
+      // The mean measured gap per band of annotated gaps: how well closed, narrow and open eyes separate.
+      nlohmann::json bands = nlohmann::json::array();
+      const double edges[] = {0.0, 0.03, 0.08, 0.15, 0.25, 1.0};
+      for (int b = 0; b < 5; ++b) {
+        double sum = 0;
+        int count = 0;
+        for (std::size_t i = 0; i < truth.size(); ++i)
+          if (truth[i] >= edges[b] && truth[i] < edges[b + 1]) sum += raw_gap[i], ++count;
+        bands.push_back({{"gap_from", edges[b]},
+                         {"gap_to", edges[b + 1]},
+                         {"eyes", count},
+                         {"mean_predicted_gap", count ? sum / count : 0.0}});
+      }
+      report["bands"] = bands;
+      // Closed (gap < 0.03) against narrow eyes (0.08-0.2): what a wink with the other eye squeezed needs.
+      std::vector<double> closed_gaps, narrow_gaps;
+      for (std::size_t i = 0; i < truth.size(); ++i) {
+        if (truth[i] < 0.03) closed_gaps.push_back(raw_gap[i]);
+        if (truth[i] >= 0.08 && truth[i] < 0.2) narrow_gaps.push_back(raw_gap[i]);
+      }
+      report["cv_closed_vs_narrow_auc"] = closed_auc(closed_gaps, narrow_gaps);
+      report["cv_closed_reference"] = cv_references->first;
+      report["cv_open_reference"] = cv_references->second;
+      write_report(report, t->report);
+      std::printf("train-eyes: closed vs narrow auc %.3f\n", report["cv_closed_vs_narrow_auc"].get<double>());
+      std::printf(
+          "train-eyes: %d-fold cv over %zu eyes: mae %.4f r %.3f closed_auc %.3f; closed (gap < 0.05) "
+          "read closed %d/%d; open (> 0.2) read closed %d/%d\n",
+          t->cv_folds, truth.size(), report["cv_mae"].get<double>(), report["cv_correlation"].get<double>(),
+          report["cv_closed_auc"].get<double>(), closed_found, closed, open_false, open);
+    }
+    if (t->output.empty()) return;
+    const std::vector<EyeSample> samples = samples_of([](std::size_t) { return true; });
+    EyeOpennessModel model = EyeOpennessModel::train(samples, t->train);
+    model.set_mean_shape(mean_shape);
+    if (cv_references) model.set_references(cv_references->first, cv_references->second);
+    model.save(t->output);
+    std::printf("train-eyes: wrote %s (%zu faces, %zu patches; closed/open reference %.3f / %.3f; %.1f s)\n",
+                t->output.c_str(), faces.size(), samples.size(), model.closed_reference(),
+                model.open_reference(), seconds_since(start));
+  });
+
+  struct EvalArgs {
+    std::vector<std::string> dirs;
+    std::string model, tracker = "asm", tracker_model, report;
+    bool holdout = false, validation = false;
+  };
+  auto e = std::make_shared<EvalArgs>();
+  CLI::App* eval = app.add_subcommand(
+      "eval-eyes",
+      "Measure the eye-openness model against annotated lid gaps (and the tracker's own eye points)");
+  eval->add_option("dirs", e->dirs, "folders of annotated photos")->required();
+  eval->add_option("--model", e->model, "eye model (default: the committed tracking/models/eyes.tfeye)");
+  eval->add_option("--tracker", e->tracker,
+                   "where the eye corners come from: asm or dlib (fitted from the detector box), or truth")
+      ->check(CLI::IsMember({"asm", "dlib", "truth"}));
+  eval->add_option("--tracker-model", e->tracker_model, "the tracker's model file (default: its own)");
+  eval->add_option("--report", e->report, "JSON report to write")->required();
+  CLI::Option* holdout = eval->add_flag("--holdout", e->holdout, "only the held-out faces (every 10th)");
+  eval->add_flag("--validation", e->validation,
+                 "only the validation faces (indices 4, 14, 24... of each folder)")
+      ->excludes(holdout);
+  eval->callback([e] {
+    const auto start = std::chrono::steady_clock::now();
+    const EyeOpennessModel model =
+        EyeOpennessModel::load(e->model.empty() ? default_eye_model_path() : e->model);
+    const FaceSplit split = e->holdout      ? FaceSplit::holdout
+                            : e->validation ? FaceSplit::validation
+                                            : FaceSplit::all;
+    const std::vector<FaceFile> files = select_faces(e->dirs, split);
+    std::unique_ptr<LandmarkFitter> fitter;
+    std::unique_ptr<PhotoFaceFinder> finder;
+    if (e->tracker != "truth") {
+      fitter = make_landmark_fitter(e->tracker, e->tracker_model);
+      finder = std::make_unique<PhotoFaceFinder>();
+    }
+    // Per eye: annotated gap, the model's predicted gap, the tracker's eye aspect ratio.
+    std::vector<double> truth, predicted, tracker_ear, fused_mean, fused_min;
+    for (const FaceFile& f : files) {
+      const cv::Mat grey = read_grey(f.image);
+      const Landmarks gt = read_pts(f.pts);
+      Landmarks u = gt;
+      if (fitter) {
+        cv::Mat colour;
+        cv::cvtColor(grey, colour, cv::COLOR_GRAY2BGR);
+        u = fitter->fit(grey, finder->find(colour, gt).box).landmarks;
+      }
+      const EyeOpenness seen = model.measure(grey, u);
+      const double closed = model.closed_reference(), span = model.open_reference() - closed;
+      for (bool left : {false, true}) {
+        truth.push_back(lid_gap_ratio(gt, left));
+        predicted.push_back(closed + span * (left ? seen.left : seen.right));
+        tracker_ear.push_back(lid_gap_ratio(u, left));
+        fused_mean.push_back(0.5 * (predicted.back() + tracker_ear.back()));
+        fused_min.push_back(std::min(predicted.back(), tracker_ear.back()));
+      }
+    }
+    auto summary = [&truth](const std::vector<double>& v) {
+      double mae = 0;
+      std::vector<double> closed, open;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        mae += std::abs(v[i] - truth[i]);
+        if (truth[i] < 0.08) closed.push_back(v[i]);
+        if (truth[i] > 0.2) open.push_back(v[i]);
+      }
+      return nlohmann::json{{"mae", v.empty() ? 0.0 : mae / static_cast<double>(v.size())},
+                            {"correlation", pearson(v, truth)},
+                            {"closed_auc", closed_auc(closed, open)}};
+    };
+    int closed_n = 0, open_n = 0;
+    for (double g : truth) closed_n += g<0.08, open_n += g> 0.2;
+    nlohmann::json report = {{"faces", files.size()},
+                             {"eyes", truth.size()},
+                             {"closed_eyes", closed_n},
+                             {"open_eyes", open_n},
+                             {"corners_from", e->tracker},
+                             {"model", summary(predicted)},
+                             {"seconds_total", seconds_since(start)}};
+    if (fitter) {
+      report["tracker_ear"] = summary(tracker_ear);
+      report["mean_of_both"] = summary(fused_mean);
+      report["min_of_both"] = summary(fused_min);
+    }
+    write_report(report, e->report);
+    std::printf("eval-eyes: %zu eyes (%d closed), model mae %.3f r %.2f closed_auc %.3f", truth.size(),
+                closed_n, report["model"]["mae"].get<double>(), report["model"]["correlation"].get<double>(),
+                report["model"]["closed_auc"].get<double>());
+    if (fitter)
+      std::printf("; %s eye points mae %.3f r %.2f closed_auc %.3f", e->tracker.c_str(),
+                  report["tracker_ear"]["mae"].get<double>(),
+                  report["tracker_ear"]["correlation"].get<double>(),
+                  report["tracker_ear"]["closed_auc"].get<double>());
+    if (fitter)
+      std::printf("; mean of both r %.2f closed_auc %.3f; min of both r %.2f closed_auc %.3f",
+                  report["mean_of_both"]["correlation"].get<double>(),
+                  report["mean_of_both"]["closed_auc"].get<double>(),
+                  report["min_of_both"]["correlation"].get<double>(),
+                  report["min_of_both"]["closed_auc"].get<double>());
+    std::printf("\n");
+  });
+}
+
+}  // namespace toonface::cli
