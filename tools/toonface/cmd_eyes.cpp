@@ -199,17 +199,12 @@ void add_eyes_commands(CLI::App& app) {
           for (int p = 0; p < kNumLandmarks; ++p)
             u.row(p) +=
                 Eigen::RowVector2f(noise(rng), noise(rng)) * static_cast<float>(t->test_jitter_sd) * width;
-          const EyeOpenness seen = model.measure(faces[i].grey, u, placement);
+          const EyeOpenness seen = model.measure_gap(faces[i].grey, u, placement);
           const double closed = model.closed_reference(), span = model.open_reference() - closed;
           for (bool left : {false, true}) {
             truth.push_back(lid_gap_ratio(faces[i].truth, left));
-            const Landmarks placed = placement == EyePlacement::own ? u : face_placed_eyes(mean_shape, u);
-            double g = model.predict_gap(
-                canonical_eye_patch(faces[i].grey, placement == EyePlacement::face ? placed : u, left));
-            if (placement == EyePlacement::both)
-              g = 0.5 * (g + model.predict_gap(canonical_eye_patch(faces[i].grey, placed, left)));
-            raw_gap.push_back(g);
-            openness.push_back(left ? seen.left : seen.right);
+            raw_gap.push_back(left ? seen.left : seen.right);
+            openness.push_back(model.openness(raw_gap.back()));
             gap.push_back(closed + span * openness.back());  // the measured gap (clamped at the closed one)
           }
         }

@@ -374,6 +374,16 @@ double EyeOpennessModel::predict_gap(const cv::Mat& patch) const {
 
 EyeOpenness EyeOpennessModel::measure(const cv::Mat& image, const Landmarks& landmarks,
                                       EyePlacement placement) const {
+  const EyeOpenness gap = measure_gap(image, landmarks, placement);
+  return {openness(gap.left), openness(gap.right)};
+}
+
+double EyeOpennessModel::openness(double gap) const {
+  return std::max(0.0, (gap - closed_) / static_cast<double>(open_ - closed_));
+}
+
+EyeOpenness EyeOpennessModel::measure_gap(const cv::Mat& image, const Landmarks& landmarks,
+                                          EyePlacement placement) const {
   if (image.empty()) throw std::invalid_argument("eye openness: empty image");
   if (!landmarks.middleRows(17, 31).allFinite())
     throw std::invalid_argument("eye openness: eye points not finite");
@@ -392,18 +402,19 @@ EyeOpenness EyeOpennessModel::measure(const cv::Mat& image, const Landmarks& lan
                                             static_cast<int>(std::ceil(hi.y() + margin)))) &
                          cv::Rect(0, 0, image.cols, image.rows);
     // The eyes are outside the frame: no sign of a closed eye (BlinkEstimator takes the larger closure).
-    if (box.width < 2 || box.height < 2) return {1.0, 1.0};
+    if (box.width < 2 || box.height < 2) return {open_, open_};
     cv::cvtColor(image(box), grey, cv::COLOR_BGR2GRAY);
     local.col(0).array() -= static_cast<float>(box.x);
     local.col(1).array() -= static_cast<float>(box.y);
   }
   const Landmarks placed = placement == EyePlacement::own ? local : face_placed_eyes(mean_shape_, local);
-  auto scaled = [&](bool left) {
-    double g = predict_gap(canonical_eye_patch(grey, placement == EyePlacement::face ? placed : local, left));
-    if (placement == EyePlacement::both) g = 0.5 * (g + predict_gap(canonical_eye_patch(grey, placed, left)));
-    return std::max(0.0, (g - closed_) / static_cast<double>(open_ - closed_));
+  auto gap = [&](bool left) {
+    const double g =
+        predict_gap(canonical_eye_patch(grey, placement == EyePlacement::face ? placed : local, left));
+    return placement == EyePlacement::both ? 0.5 * (g + predict_gap(canonical_eye_patch(grey, placed, left)))
+                                           : g;
   };
-  return {scaled(true), scaled(false)};
+  return {gap(true), gap(false)};
 }
 
 void EyeOpennessModel::save(const std::string& path) const {

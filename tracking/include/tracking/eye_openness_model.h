@@ -116,10 +116,17 @@ class EyeOpennessModel {
   double predict_gap(const cv::Mat& patch) const;
   /// \brief Both eyes' openness on the model's scale: 0 at the closed reference, 1 at the open one
   /// (clamped at 0; an eye wider open than usual goes above 1). A colour image is converted around
-  /// the eyes only; eyes outside a colour image read 1 (nothing says they are closed). \throw std::invalid_argument for an empty image, non-finite points 17-47, or as
-  /// eye_patch().
+  /// the eyes only; eyes outside a colour image read 1 (nothing says they are closed). \throw
+  /// std::invalid_argument for an empty image, non-finite points 17-47, or as eye_patch().
   EyeOpenness measure(const cv::Mat& image, const Landmarks& landmarks,
                       EyePlacement placement = EyePlacement::both) const;
+  /// \brief Both eyes' predicted lid gap ratios (the model's own units, not clamped), as measure()
+  /// places and converts the patches. \throw as measure().
+  EyeOpenness measure_gap(const cv::Mat& image, const Landmarks& landmarks,
+                          EyePlacement placement = EyePlacement::both) const;
+  /// \brief A predicted gap on the EyeOpenness scale: 0 at the closed reference, 1 at the open one,
+  /// clamped at 0.
+  double openness(double gap) const;
 
   /// \brief Sets the closed and open references (predicted gaps), e.g. from cross-validated predictions,
   /// which unlike the training samples' are not flattered by the fit. \throw std::invalid_argument
