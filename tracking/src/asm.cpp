@@ -3,6 +3,10 @@
 
 #include <Eigen/QR>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -37,14 +41,14 @@ Similarity image_to_frame(const StageFrame& frame, const Similarity& pose) {
 }
 
 void build_frame(const cv::Mat& image, bool mirrored, const Similarity& m, cv::Size size,
-                 OrientationIntegral& work) {
+                 const Landmarks& points, float extent, int margin, OrientationIntegral& work) {
   cv::Matx23f a(m.a, -m.b, m.tx, m.b, m.a, m.ty);
   if (mirrored) {
     // The sample's image is the flip x -> W-1-x of `image`: compose the warp with that flip.
     float w1 = static_cast<float>(image.cols - 1);
     a = cv::Matx23f(-a(0, 0), a(0, 1), a(0, 0) * w1 + a(0, 2), -a(1, 0), a(1, 1), a(1, 0) * w1 + a(1, 2));
   }
-  work.build(image, a, size);
+  work.build(image, a, size, points, extent, margin);
 }
 
 Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& stage,
@@ -52,8 +56,9 @@ Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& 
                              const Landmarks& shape, OrientationIntegral& work, float* out) {
   Similarity pose = align_similarity(pdm.mean, shape);  // model -> image
   Similarity m = image_to_frame(frame, pose);
-  build_frame(image, mirrored, m, frame.size, work);
-  work.describe(m.apply(shape), stage.cell, stage.grid, out);
+  const Landmarks points = m.apply(shape);
+  build_frame(image, mirrored, m, frame.size, points, stage.cell * stage.grid, 0, work);
+  work.describe(points, stage.cell, stage.grid, out);
   return pose;
 }
 
@@ -62,6 +67,97 @@ Landmarks apply_step(const PointDistributionModel& pdm, const Eigen::MatrixXf& b
   Landmarks local = pose.inverse().apply(shape);
   Eigen::Map<Eigen::VectorXf>(local.data(), 2 * kNumLandmarks) += basis * step;
   return pdm_shape(pdm, fit_pdm(pdm, pose.apply(local)));
+}
+
+namespace {
+
+// float16 -> float, exact for every finite value (subnormals included): the bits shifted into a
+// float's place are the value times 2^-112. (load() refuses non-finite weights.)
+inline float half_to_float(uint16_t h) {
+  uint32_t bits = static_cast<uint32_t>(h & 0x7fff) << 13;
+  float f;
+  std::memcpy(&f, &bits, 4);
+  f *= 0x1p112f;
+  return (h & 0x8000) ? -f : f;
+}
+
+float lane_sum(const float* t) { return ((t[0] + t[1]) + (t[2] + t[3])) + ((t[4] + t[5]) + (t[6] + t[7])); }
+
+void half_product_portable(const uint16_t* halves, const float* scale, int rows, int cols, const float* x,
+                           float* y) {
+  for (int r = 0; r < rows; ++r) {
+    const uint16_t* h = halves + static_cast<size_t>(r) * cols;
+    float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int j = 0; j < cols; j += 8)
+      for (int k = 0; k < 8; ++k) acc[k] += half_to_float(h[j + k]) * x[j + k];
+    y[r] = scale[r] * lane_sum(acc);
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define TOONFACE_ASM_F16C 1
+__attribute__((target("avx2,f16c"))) inline __m256 weights(const uint16_t* h) {
+  return _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(h)));
+}
+
+// Four rows at a time: each x is loaded once for four rows.
+__attribute__((target("avx2,f16c"))) void half_product_avx2(const uint16_t* halves, const float* scale,
+                                                            int rows, int cols, const float* x, float* y) {
+  int r = 0;
+  float t[8];
+  for (; r + 4 <= rows; r += 4) {
+    const uint16_t* h0 = halves + static_cast<size_t>(r) * cols;
+    const uint16_t *h1 = h0 + cols, *h2 = h1 + cols, *h3 = h2 + cols;
+    __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
+    for (int j = 0; j < cols; j += 8) {
+      const __m256 v = _mm256_loadu_ps(x + j);
+      a0 = _mm256_add_ps(a0, _mm256_mul_ps(weights(h0 + j), v));
+      a1 = _mm256_add_ps(a1, _mm256_mul_ps(weights(h1 + j), v));
+      a2 = _mm256_add_ps(a2, _mm256_mul_ps(weights(h2 + j), v));
+      a3 = _mm256_add_ps(a3, _mm256_mul_ps(weights(h3 + j), v));
+    }
+    _mm256_storeu_ps(t, a0);
+    y[r] = scale[r] * lane_sum(t);
+    _mm256_storeu_ps(t, a1);
+    y[r + 1] = scale[r + 1] * lane_sum(t);
+    _mm256_storeu_ps(t, a2);
+    y[r + 2] = scale[r + 2] * lane_sum(t);
+    _mm256_storeu_ps(t, a3);
+    y[r + 3] = scale[r + 3] * lane_sum(t);
+  }
+  for (; r < rows; ++r) {
+    const uint16_t* h = halves + static_cast<size_t>(r) * cols;
+    __m256 a = _mm256_setzero_ps();
+    for (int j = 0; j < cols; j += 8)
+      a = _mm256_add_ps(a, _mm256_mul_ps(weights(h + j), _mm256_loadu_ps(x + j)));
+    _mm256_storeu_ps(t, a);
+    y[r] = scale[r] * lane_sum(t);
+  }
+}
+#else
+#define TOONFACE_ASM_F16C 0
+#endif
+
+}  // namespace
+
+bool fast_half_product() {
+#if TOONFACE_ASM_F16C
+  static const bool fast = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+  return fast;
+#else
+  return false;
+#endif
+}
+
+void half_matrix_product(const uint16_t* halves, const float* scale, int rows, int cols, const float* x,
+                         float* y, SimdLevel level) {
+#if TOONFACE_ASM_F16C
+  if (level == SimdLevel::avx2 && fast_half_product()) {
+    half_product_avx2(halves, scale, rows, cols, x, y);
+    return;
+  }
+#endif
+  half_product_portable(halves, scale, rows, cols, x, y);
 }
 
 Eigen::MatrixXf tangent_basis(const PointDistributionModel& pdm) {
@@ -111,8 +207,10 @@ FitResult ActiveShapeModel::search(const cv::Mat& image, const Landmarks& start,
 FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, const Landmarks& start,
                                         int first_stage, int end_stage, std::vector<float>* last_features,
                                         SearchSignals* signals) const {
-  detail::OrientationIntegral work;
-  std::vector<float> phi;
+  // Scratch buffers kept between calls (per thread: fits may run on several threads at once): the
+  // frame's buffers are not allocated again for every tracked frame.
+  thread_local detail::OrientationIntegral work;
+  thread_local std::vector<float> phi;
   Landmarks shape = pdm_shape(pdm_, fit_pdm(pdm_, start));
   FitResult result;
   const int n = end_stage < 0 ? static_cast<int>(stages_.size())
@@ -137,11 +235,24 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
       reuse = std::abs(d.scale() - 1.f) < 0.02f && std::abs(std::atan2(d.b, d.a)) < 0.02f;
     }
     if (!reuse) {
-      detail::build_frame(image, mirrored, m, frame.size, work);
+      // Only where this stage's cells reach; with room for the next stage's when it may reuse the frame.
+      float extent = st.cell * st.grid;
+      int margin = 0;
+      if (reuse_frames_ && s + 1 < n && stages_[s + 1].frame_iod == st.frame_iod) {
+        extent = std::max(extent, 1.03f * stages_[s + 1].cell * stages_[s + 1].grid);
+        margin = static_cast<int>(std::ceil(0.1f * st.frame_iod));
+      }
+      detail::build_frame(image, mirrored, m, frame.size, m.apply(shape), extent, margin, work);
       built = m;
       built_iod = st.frame_iod;
     }
-    work.describe(built.apply(shape), st.cell * built.scale() / m.scale(), st.grid, phi.data());
+    const Landmarks points = built.apply(shape);
+    const float cell = st.cell * built.scale() / m.scale();
+    // A reused frame whose integrated part the shape has left: the same frame, integrated there.
+    if (!work.try_describe(points, cell, st.grid, phi.data())) {
+      detail::build_frame(image, mirrored, built, frame.size, points, cell * st.grid, 0, work);
+      work.describe(points, cell, st.grid, phi.data());
+    }
     Eigen::Map<const Eigen::VectorXf> f(phi.data(), st.descriptor_size());
     Eigen::VectorXf centred = f - st.feature_mean;
     if (s == quality_stage_) {
@@ -161,7 +272,16 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
       }
       if (last_features) *last_features = phi;
     }
-    Landmarks next = detail::apply_step(pdm_, basis_, pose, shape, st.update * centred + st.step_mean);
+    Eigen::VectorXf step(st.step_mean.size());
+    if (half_updates_.size() == stages_.size() && detail::fast_half_product()) {
+      const HalfUpdate& h = half_updates_[s];
+      detail::half_matrix_product(h.halves.data(), h.row_scale.data(), static_cast<int>(st.update.rows()),
+                                  static_cast<int>(st.update.cols()), centred.data(), step.data());
+      step += st.step_mean;
+    } else {
+      step = st.update * centred + st.step_mean;
+    }
+    Landmarks next = detail::apply_step(pdm_, basis_, pose, shape, step);
     if (signals) {
       const float iod = std::max(interocular_distance(shape), 1e-3f);
       signals->prev_step = signals->last_step;
@@ -441,13 +561,13 @@ class Reader {
       if (!std::isfinite(p[i]))
         throw std::runtime_error("ASM model '" + path_ + "' is corrupt (non-finite value)");
   }
-  void halves(float* p, size_t n) {
+  void halves(float* p, uint16_t* bits, size_t n) {
     if (pos_ + 2 * n > end_)
       throw std::runtime_error("ASM model '" + path_ + "' is truncated or corrupt (ends early)");
     const unsigned char* src = buf_.data() + pos_;
     for (size_t i = 0; i < n; ++i) {
-      uint16_t bits = static_cast<uint16_t>(src[2 * i] | (src[2 * i + 1] << 8));
-      p[i] = static_cast<float>(cv::float16_t::fromBits(bits));
+      bits[i] = static_cast<uint16_t>(src[2 * i] | (src[2 * i + 1] << 8));
+      p[i] = static_cast<float>(cv::float16_t::fromBits(bits[i]));
     }
     pos_ += 2 * n;
   }
@@ -567,11 +687,15 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
     const int nd = st.descriptor_size(), m_out = 4 + k;
     st.update.resize(m_out, nd);
     Eigen::RowVectorXf row(nd);
+    HalfUpdate half;
+    half.halves.resize(static_cast<size_t>(m_out) * nd);
     for (int i = 0; i < m_out; ++i) {
       float scale = r.f32();
-      r.halves(row.data(), nd);
+      r.halves(row.data(), half.halves.data() + static_cast<size_t>(i) * nd, nd);
       st.update.row(i) = scale * row;
+      half.row_scale.push_back(scale);
     }
+    m.half_updates_.push_back(std::move(half));
     st.feature_mean.resize(nd);
     r.floats(st.feature_mean.data(), nd);
     st.step_mean.resize(m_out);

@@ -18,9 +18,10 @@ StageFrame stage_frame(const PointDistributionModel& pdm, const AsmStage& stage)
 /// \brief The map from image pixels to the stage frame of a shape whose model-to-image pose is \p pose.
 Similarity image_to_frame(const StageFrame& frame, const Similarity& pose);
 
-/// \brief Resamples \p image (or its mirror image) by \p image_to_frame into \p work.
+/// \brief Resamples \p image (or its mirror image) by \p image_to_frame into \p work, where the cells
+/// (up to \p extent pixels per landmark) of \p points (frame pixels), widened by \p margin, reach.
 void build_frame(const cv::Mat& image, bool mirrored, const Similarity& image_to_frame, cv::Size size,
-                 OrientationIntegral& work);
+                 const Landmarks& points, float extent, int margin, OrientationIntegral& work);
 
 /// \brief Describes the landmarks of \p shape (in \p image's pixels; with \p mirrored, in the pixels
 /// of the horizontally flipped image) for \p stage into \p out. Returns the model-to-image pose.
@@ -32,6 +33,16 @@ Similarity stage_descriptors(const PointDistributionModel& pdm, const AsmStage& 
 /// the result back onto the PDM (parameters clamped to +-3 sqrt(lambda)).
 Landmarks apply_step(const PointDistributionModel& pdm, const Eigen::MatrixXf& basis, const Similarity& pose,
                      const Landmarks& shape, const Eigen::VectorXf& step);
+
+/// \brief y = diag(\p scale) H x for the rows x cols float16 matrix H (\p halves, row-major bits): each
+/// row's sum runs in 8 interleaved lanes, then adds them in a fixed order, so the AVX2 + F16C code and
+/// the portable one give the same y. \pre cols % 8 == 0.
+void half_matrix_product(const uint16_t* halves, const float* scale, int rows, int cols, const float* x,
+                         float* y, SimdLevel level = best_simd_level());
+
+/// \brief Whether half_matrix_product() has its fast (AVX2 + F16C) code on this CPU; without it the
+/// search multiplies the float matrices instead (converting float16 in software is slower).
+bool fast_half_product();
 
 /// \brief The tangent basis at the PDM mean: 4 similarity directions and the shape modes, orthonormal.
 Eigen::MatrixXf tangent_basis(const PointDistributionModel& pdm);

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -276,6 +277,14 @@ class ActiveShapeModel final : public LandmarkFitter {
   float disagreement_weight_ = kDefaultDisagreementWeight;
   StartRanker ranker_;  ///< empty (not valid) = none
   bool use_ranker_ = true;
+  /// A stage's update matrix as the model file stores it: float16 bits (row-major) and one float
+  /// scale per row. The search multiplies these (half the memory traffic of the floats, the same
+  /// weights); models trained in this process have none and use the float matrices.
+  struct HalfUpdate {
+    std::vector<uint16_t> halves;
+    std::vector<float> row_scale;
+  };
+  std::vector<HalfUpdate> half_updates_;  ///< one per stage, or empty
 };
 
 /// \brief The default path of the committed model (tracking/models/asm68.tfasm in the source tree).
