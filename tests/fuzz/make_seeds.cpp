@@ -78,6 +78,10 @@ void write_asm(const fs::path& dir) {
   stage.grid = 1;
   options.stages = {stage};
   ActiveShapeModel::train(faces, options).save((dir / "seed.tfasm").string());
+  // The same with pose bins: a version 3 file.
+  options.turn_stages = 1;
+  options.turn_threshold = 0.05f;
+  ActiveShapeModel::train(faces, options).save((dir / "seed_turn.tfasm").string());
 }
 
 // An ICT head_skin_shapes.bin for fuzz_ict's fixed 9 x 9 grid: neutral + one identity + one expression.

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -240,7 +241,7 @@ TEST(AsmModel, RankerSectionRoundTripAndErrors) {
   EXPECT_EQ(m.box_starts().size(), 2u);
   m.save(dir + "/r.tfasm");
   std::vector<char> bytes = read_bytes(dir + "/r.tfasm");
-  EXPECT_EQ(bytes[8], 2) << "a model with a ranker is version 2";
+  EXPECT_GE(bytes[8], 2) << "a model with a ranker is version 2 (3 with pose bins)";
   ActiveShapeModel back = ActiveShapeModel::load(dir + "/r.tfasm");
   ASSERT_NE(back.ranker(), nullptr);
   EXPECT_EQ(back.ranker()->weights, m.ranker()->weights);
@@ -335,4 +336,116 @@ TEST(AsmModel, RankerPrefersTheCorrectCandidate) {
   EXPECT_LT((m.fit(image, box).landmarks - all[pick].fit.landmarks).cwiseAbs().maxCoeff(), 1e-4f);
   EXPECT_THROW(fit_start_ranker({}, starts), std::invalid_argument);
   EXPECT_THROW(fit_start_ranker(train, {BoxStart{}}), std::invalid_argument);
+}
+
+// head_turn() reads the nose tip's place between the jaw's ends along the eye line: 0 for the
+// symmetric mean shape, negated by mirroring, unchanged by roll and scale, and towards +1 as the
+// nose moves to point 16.
+TEST(AsmModel, HeadTurnFromThePoints) {
+  ActiveShapeModel m = ActiveShapeModel::load(default_asm_model_path());
+  Landmarks mean = m.start_shape(cv::Rect2f(100, 100, 200, 200));
+  EXPECT_NEAR(head_turn(mean), 0.f, 0.05f);
+  Landmarks turned = mean;
+  const float width = turned(16, 0) - turned(0, 0);
+  for (int k = 27; k <= 35; ++k) turned(k, 0) += 0.25f * width;  // the nose moves right
+  const float t = head_turn(turned);
+  EXPECT_GT(t, 0.4f);
+  EXPECT_NEAR(head_turn(mirror_landmarks(turned, 400)), -t, 1e-5f);
+  Landmarks rolled = turned;
+  const float c = std::cos(0.4f), s = std::sin(0.4f);
+  for (int k = 0; k < kNumLandmarks; ++k) {
+    rolled(k, 0) = 2.f * (c * turned(k, 0) - s * turned(k, 1)) + 30.f;
+    rolled(k, 1) = 2.f * (s * turned(k, 0) + c * turned(k, 1)) - 10.f;
+  }
+  EXPECT_NEAR(head_turn(rolled), t, 1e-4f);
+  Landmarks degenerate = Landmarks::Zero(kNumLandmarks, 2);
+  EXPECT_EQ(head_turn(degenerate), 0.f);
+}
+
+// Pose bins: a model trained with them (a tiny one: 24 real faces, two coarse stages of one cell per
+// point) has turned updates of its own in the binned stage only, is a version 3 file that loads back
+// the same, and rejects a damaged turn threshold.
+TEST(AsmModel, PoseBinsTrainSaveAndLoad) {
+  TOONFACE_REQUIRE_DATA("faces/300w/afw");
+  auto files = select_faces({test::data_file("faces/300w/afw")}, FaceSplit::train);
+  ASSERT_GE(files.size(), 24u);
+  std::vector<AsmTrainingFace> faces;
+  for (size_t i = 0; i < 24; ++i) {
+    AsmTrainingFace f;
+    f.image = cv::imread(files[i].image, cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(f.image.empty()) << files[i].image;
+    f.landmarks = read_pts(files[i].pts);
+    faces.push_back(f);
+  }
+  AsmTrainOptions opt;
+  opt.verbose = false;
+  opt.stages.resize(2);
+  opt.stages[0].frame_iod = 16.f;
+  opt.stages[0].cell = 8.f;
+  opt.stages[1].frame_iod = 24.f;
+  opt.stages[1].cell = 6.f;
+  for (AsmStage& s : opt.stages) s.grid = 1;
+  opt.turn_stages = 1;
+  opt.turn_threshold = 0.2f;
+  ActiveShapeModel m = ActiveShapeModel::train(faces, opt);
+  ASSERT_EQ(m.stages().size(), 2u);
+  EXPECT_EQ(m.stages()[0].turn_threshold, 0.f);
+  const AsmStage& binned = m.stages()[1];
+  EXPECT_EQ(binned.turn_threshold, 0.2f);
+  for (const AsmStage::TurnedUpdate& t : binned.turned) {
+    ASSERT_EQ(t.update.rows(), binned.update.rows());
+    ASSERT_EQ(t.update.cols(), binned.update.cols());
+    EXPECT_GT((t.update - binned.update).cwiseAbs().maxCoeff(), 0.f) << "a bin of its own";
+  }
+  EXPECT_EQ(binned.step_for(-0.5f).first, &binned.turned[0].update);
+  EXPECT_EQ(binned.step_for(0.5f).first, &binned.turned[1].update);
+  EXPECT_EQ(binned.step_for(0.1f).first, &binned.update);
+
+  const std::string dir = test::scratch_dir("asm_turn");
+  m.save(dir + "/m.tfasm");
+  std::vector<char> bytes = read_bytes(dir + "/m.tfasm");
+  EXPECT_EQ(bytes[8], 3) << "a model with pose bins is version 3";
+  ActiveShapeModel back = ActiveShapeModel::load(dir + "/m.tfasm");
+  ASSERT_EQ(back.stages().size(), 2u);
+  EXPECT_EQ(back.stages()[1].turn_threshold, 0.2f);
+  for (int b = 0; b < 2; ++b) {
+    // Stored as 8-bit differences from the shared update: off by at most half a step of 1/127 of the
+    // largest difference in the row (plus the shared update's float16 rounding).
+    const Eigen::MatrixXf& a = binned.turned[b].update;
+    const Eigen::MatrixXf delta = a - binned.update;
+    for (int r = 0; r < a.rows(); ++r) {
+      const float bound = 0.5f / 127.f * delta.row(r).cwiseAbs().maxCoeff() +
+                          1e-3f * binned.update.row(r).cwiseAbs().maxCoeff() + 1e-12f;
+      EXPECT_LE((back.stages()[1].turned[b].update.row(r) - a.row(r)).cwiseAbs().maxCoeff(), bound)
+          << "bin " << b << " row " << r;
+    }
+    EXPECT_EQ(back.stages()[1].turned[b].step_mean, binned.turned[b].step_mean);
+  }
+  // Saved again, it loads back the same weights.
+  back.save(dir + "/again.tfasm");
+  ActiveShapeModel again = ActiveShapeModel::load(dir + "/again.tfasm");
+  for (int b = 0; b < 2; ++b)
+    EXPECT_LT((again.stages()[1].turned[b].update - back.stages()[1].turned[b].update).cwiseAbs().maxCoeff(),
+              1e-3f * back.stages()[1].turned[b].update.cwiseAbs().maxCoeff());
+
+  // The threshold is the float after stage 0's mean step: make it 2 (out of range), checksum fixed.
+  ActiveShapeModel plain = m;
+  const size_t d = static_cast<size_t>(m.stages()[0].descriptor_size());
+  const size_t m_out = static_cast<size_t>(m.stages()[0].update.rows());
+  const size_t header =
+      8 + 4 + 4 + 4 + 4 * (136 + 136 * m.pdm().num_modes() + m.pdm().num_modes()) + 3 * 4 + 4 + 4;
+  const size_t stage0 = 4 + 4 + 4 + m_out * (4 + 2 * d) + 4 * d + 4 * m_out;
+  const size_t at = header + stage0;
+  float zero;
+  std::memcpy(&zero, &bytes[at], 4);
+  ASSERT_EQ(zero, 0.f) << "stage 0's threshold";
+  std::vector<char> bad = bytes;
+  const float two = 2.f;
+  std::memcpy(&bad[at], &two, 4);
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i + 8 < bad.size(); ++i) h = (h ^ static_cast<unsigned char>(bad[i])) * 1099511628211ull;
+  std::memcpy(&bad[bad.size() - 8], &h, 8);
+  write_bytes(dir + "/bad.tfasm", bad);
+  EXPECT_NE(load_error(dir + "/bad.tfasm").find("bad turn threshold"), std::string::npos)
+      << load_error(dir + "/bad.tfasm");
 }

@@ -54,6 +54,13 @@ struct VideoFixture {
   }
 };
 
+// Loading the model file (issue 3: under 100 ms).
+void BM_AsmLoad(benchmark::State& state) {
+  const std::string path = asm_model_path();
+  for (auto _ : state) benchmark::DoNotOptimize(ActiveShapeModel::load(path));
+}
+BENCHMARK(BM_AsmLoad)->Unit(benchmark::kMillisecond);
+
 void BM_AsmFitPhoto(benchmark::State& state) {
   ActiveShapeModel model = ActiveShapeModel::load(asm_model_path());
   std::string img = data_path("faces/300w/helen-train/100032540_1.jpg");

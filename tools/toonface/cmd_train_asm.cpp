@@ -52,6 +52,8 @@ void add_train_asm_command(CLI::App& app) {
     bool no_mirror = false;
     std::string stages;
     int photo_stages = 0;
+    int turn_stages = 0;
+    float turn_threshold = 0.45f;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -78,6 +80,11 @@ void add_train_asm_command(CLI::App& app) {
   cmd->add_option("--photo-stages", args->photo_stages,
                   "how many of the last stages only photo fits run (tracking stops before them, where "
                   "the quality is read)");
+  cmd->add_option("--turn-stages", args->turn_stages,
+                  "pose bins in the last K stages: turned heads get their own update (0: none)");
+  cmd->add_option("--turn-threshold", args->turn_threshold,
+                  "head turn (nose between the jaw's ends, -1..1) beyond which a shape is in a pose bin")
+      ->check(CLI::Range(0.05f, 0.95f));
   cmd->callback([args] {
     auto start = std::chrono::steady_clock::now();
     std::vector<AsmStage> stages = parse_asm_stages(args->stages);
@@ -86,6 +93,9 @@ void add_train_asm_command(CLI::App& app) {
       throw std::invalid_argument("--photo-stages " + std::to_string(args->photo_stages) +
                                   " must be in [0, " + std::to_string(num_stages - 1) +
                                   "]: tracking needs at least one stage");
+    if (args->turn_stages < 0 || args->turn_stages > num_stages)
+      throw std::invalid_argument("--turn-stages " + std::to_string(args->turn_stages) + " must be in [0, " +
+                                  std::to_string(num_stages) + "]");
     if (args->validation_fold >= 0 && args->holdout_every <= 0)
       throw std::invalid_argument("--validation-fold needs a --holdout-every split");
     FaceSplit split = args->holdout_every > 0 ? FaceSplit::train : FaceSplit::all;
@@ -121,6 +131,8 @@ void add_train_asm_command(CLI::App& app) {
     options.box_rotation_sd = args->box_rotation;
     options.stages = stages;
     options.photo_stages = args->photo_stages;
+    options.turn_stages = args->turn_stages;
+    options.turn_threshold = args->turn_threshold;
     ActiveShapeModel model = ActiveShapeModel::train(faces, options);
     model.save(args->output);
     std::printf("train-asm: wrote %s (%zu faces, %.1f s)\n", args->output.c_str(), faces.size(),

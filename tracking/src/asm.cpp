@@ -194,6 +194,18 @@ void check_image(const cv::Mat& image) {
 
 }  // namespace
 
+float head_turn(const Landmarks& shape) {
+  // Along the eye line (outer corners 36 -> 45), so that roll does not read as turn.
+  Eigen::Vector2f axis = (shape.row(45) - shape.row(36)).transpose();
+  const float len = axis.norm();
+  if (!(len > 0.f)) return 0.f;
+  axis /= len;
+  const float x0 = shape.row(0).dot(axis), x16 = shape.row(16).dot(axis), nose = shape.row(30).dot(axis);
+  const float width = x16 - x0;
+  if (!(std::abs(width) > 1e-6f)) return 0.f;
+  return std::clamp(((nose - x0) - (x16 - nose)) / width, -1.f, 1.f);
+}
+
 Landmarks ActiveShapeModel::start_shape(const cv::Rect2f& box) const {
   return detail::box_start(pdm_, box, box_scale_, box_dx_, box_dy_);
 }
@@ -272,14 +284,17 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
       }
       if (last_features) *last_features = phi;
     }
+    // The turned bins' weights are the shared ones plus 8-bit differences: not float16, so they
+    // take the float product.
+    const auto [update, step_mean] = st.step_for(head_turn(shape));
     Eigen::VectorXf step(st.step_mean.size());
-    if (half_updates_.size() == stages_.size() && detail::fast_half_product()) {
+    if (update == &st.update && half_updates_.size() == stages_.size() && detail::fast_half_product()) {
       const HalfUpdate& h = half_updates_[s];
       detail::half_matrix_product(h.halves.data(), h.row_scale.data(), static_cast<int>(st.update.rows()),
                                   static_cast<int>(st.update.cols()), centred.data(), step.data());
       step += st.step_mean;
     } else {
-      step = st.update * centred + st.step_mean;
+      step = *update * centred + *step_mean;
     }
     Landmarks next = detail::apply_step(pdm_, basis_, pose, shape, step);
     if (signals) {
@@ -499,6 +514,11 @@ constexpr char kMagic[8] = {'T', 'F', 'A', 'S', 'M', '6', '8', '\0'};
 // version 1, byte for byte.
 constexpr uint32_t kVersion = 1;
 constexpr uint32_t kVersion2 = 2;
+// Version 3 adds pose bins: after each stage's mean step, its turn threshold (0: none) and, when
+// positive, the two turned updates and mean steps. A turned update is stored as its difference from
+// the shared one in 8 bits per weight (a float scale per row): it is a small correction, and the file
+// stays a few MB. Written only when a stage has them.
+constexpr uint32_t kVersion3 = 3;
 
 class Writer {
  public:
@@ -514,6 +534,13 @@ class Writer {
       cv::float16_t h(p[i]);
       uint16_t bits = h.bits();
       bytes(&bits, 2);
+    }
+  }
+  /// Values in [-1, 1] as signed bytes (x 127).
+  void bytes8(const float* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+      const auto q = static_cast<int8_t>(std::lround(std::clamp(p[i], -1.f, 1.f) * 127.f));
+      bytes(&q, 1);
     }
   }
   const std::vector<unsigned char>& data() const { return buf_; }
@@ -571,6 +598,15 @@ class Reader {
     }
     pos_ += 2 * n;
   }
+  void bytes8(float* p, int8_t* raw, size_t n) {
+    if (pos_ + n > end_)
+      throw std::runtime_error("ASM model '" + path_ + "' is truncated or corrupt (ends early)");
+    for (size_t i = 0; i < n; ++i) {
+      raw[i] = static_cast<int8_t>(buf_[pos_ + i]);
+      p[i] = static_cast<float>(raw[i]) / 127.f;
+    }
+    pos_ += n;
+  }
   size_t pos() const { return pos_; }
 
  private:
@@ -584,8 +620,10 @@ class Reader {
 void ActiveShapeModel::save(const std::string& path) const {
   Writer w;
   w.bytes(kMagic, 8);
-  const bool v2 = ranker_.valid() || quality_stage_ != static_cast<int>(stages_.size()) - 1;
-  w.u32(v2 ? kVersion2 : kVersion);
+  const bool v3 =
+      std::any_of(stages_.begin(), stages_.end(), [](const AsmStage& s) { return s.turn_threshold > 0.f; });
+  const bool v2 = v3 || ranker_.valid() || quality_stage_ != static_cast<int>(stages_.size()) - 1;
+  w.u32(v3 ? kVersion3 : v2 ? kVersion2 : kVersion);
   w.u32(kNumLandmarks);
   const int k = pdm_.num_modes(), d = 2 * kNumLandmarks;
   w.u32(static_cast<uint32_t>(k));
@@ -602,15 +640,40 @@ void ActiveShapeModel::save(const std::string& path) const {
     w.f32(s.cell);
     w.u32(static_cast<uint32_t>(s.grid));
     // float16 with one float scale per output row (the weights are far below float16's normal range).
-    for (int r = 0; r < s.update.rows(); ++r) {
-      Eigen::RowVectorXf row = s.update.row(r);
-      float scale = std::max(row.cwiseAbs().maxCoeff(), 1e-30f);
-      w.f32(scale);
-      Eigen::RowVectorXf unit = row / scale;
-      w.halves(unit.data(), unit.size());
-    }
+    auto write_update = [&w](const Eigen::MatrixXf& update, bool eight_bits = false) {
+      for (int r = 0; r < update.rows(); ++r) {
+        Eigen::RowVectorXf row = update.row(r);
+        float scale = std::max(row.cwiseAbs().maxCoeff(), 1e-30f);
+        w.f32(scale);
+        Eigen::RowVectorXf unit = row / scale;
+        if (eight_bits)
+          w.bytes8(unit.data(), unit.size());
+        else
+          w.halves(unit.data(), unit.size());
+      }
+    };
+    write_update(s.update);
     w.floats(s.feature_mean.data(), s.feature_mean.size());
     w.floats(s.step_mean.data(), s.step_mean.size());
+    if (v3) {
+      w.f32(s.turn_threshold);
+      if (s.turn_threshold > 0.f)
+        for (int b = 0; b < 2; ++b) {
+          const AsmStage::TurnedUpdate& t = s.turned[b];
+          const size_t si = static_cast<size_t>(&s - stages_.data());
+          const ByteDelta* kept = si < turned_bytes_.size() ? &turned_bytes_[si][b] : nullptr;
+          if (kept && !kept->values.empty()) {  // as loaded: the same bytes
+            const size_t cols = kept->values.size() / kept->row_scale.size();
+            for (size_t r = 0; r < kept->row_scale.size(); ++r) {
+              w.f32(kept->row_scale[r]);
+              w.bytes(kept->values.data() + r * cols, cols);
+            }
+          } else {
+            write_update(t.update - s.update, true);
+          }
+          w.floats(t.step_mean.data(), t.step_mean.size());
+        }
+    }
   }
   w.floats(quality_weights_.data(), quality_weights_.size());
   w.f32(quality_bias_);
@@ -654,9 +717,9 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
   if (buf.size() < 20) throw std::runtime_error("ASM model '" + path + "' is truncated");
   uint32_t version;
   std::memcpy(&version, buf.data() + 8, 4);
-  if (version != kVersion && version != kVersion2)
+  if (version != kVersion && version != kVersion2 && version != kVersion3)
     throw std::runtime_error("ASM model '" + path + "' has version " + std::to_string(version) +
-                             ", expected " + std::to_string(kVersion) + " or " + std::to_string(kVersion2));
+                             ", expected 1 to " + std::to_string(kVersion3));
   Reader r(buf, buf.size() - 8, path);
   char magic[8];
   r.bytes(magic, 8);
@@ -700,7 +763,29 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
     r.floats(st.feature_mean.data(), nd);
     st.step_mean.resize(m_out);
     r.floats(st.step_mean.data(), m_out);
+    std::array<ByteDelta, 2> kept;
+    if (version == kVersion3) {
+      st.turn_threshold = r.f32();
+      if (st.turn_threshold < 0.f || st.turn_threshold >= 1.f)
+        throw std::runtime_error("ASM model '" + path + "' is corrupt (bad turn threshold)");
+      if (st.turn_threshold > 0.f)
+        for (int b = 0; b < 2; ++b) {
+          AsmStage::TurnedUpdate& t = st.turned[b];
+          ByteDelta& raw = kept[b];
+          raw.values.resize(static_cast<size_t>(m_out) * nd);
+          t.update.resize(m_out, nd);
+          for (int i = 0; i < m_out; ++i) {
+            const float scale = r.f32();
+            r.bytes8(row.data(), raw.values.data() + static_cast<size_t>(i) * nd, nd);
+            raw.row_scale.push_back(scale);
+            t.update.row(i) = st.update.row(i) + scale * row;
+          }
+          t.step_mean.resize(m_out);
+          r.floats(t.step_mean.data(), m_out);
+        }
+    }
     m.stages_.push_back(std::move(st));
+    m.turned_bytes_.push_back(std::move(kept));
   }
   // The quality stage comes after the quality weights in the file, but their size depends on it: every
   // stage has the same descriptor size when the grids match, which load() requires of version 2 files.
@@ -709,7 +794,7 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
   r.floats(m.quality_weights_.data(), m.quality_weights_.size());
   m.quality_bias_ = r.f32();
   bool has_ranker = false;
-  if (version == kVersion2) {
+  if (version >= kVersion2) {
     m.quality_stage_ = static_cast<int>(r.count(static_cast<uint32_t>(n - 1), "quality stage"));
     if (m.stages_[m.quality_stage_].descriptor_size() != m.stages_.back().descriptor_size())
       throw std::runtime_error("ASM model '" + path + "' is corrupt (quality stage descriptor size)");
@@ -750,7 +835,7 @@ ActiveShapeModel ActiveShapeModel::load(const std::string& path) {
   if (stored != fnv1a(buf.data(), buf.size() - 8))
     throw std::runtime_error("ASM model '" + path + "' is corrupt (checksum mismatch)");
   for (const AsmStage& st : m.stages_)
-    if (!st.update.allFinite())
+    if (!st.update.allFinite() || !st.turned[0].update.allFinite() || !st.turned[1].update.allFinite())
       throw std::runtime_error("ASM model '" + path + "' is corrupt (non-finite update)");
   m.basis_ = detail::tangent_basis(m.pdm_);
   return m;

@@ -192,6 +192,10 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
 
   model.stages_ = opt.stages.empty() ? default_stages() : opt.stages;
   const int num_stages = static_cast<int>(model.stages_.size());
+  if (opt.turn_stages < 0 || opt.turn_stages > num_stages ||
+      (opt.turn_stages > 0 && !(opt.turn_threshold > 0.f && opt.turn_threshold < 1.f)))
+    throw std::invalid_argument(
+        "ASM training: turn_stages must be 0..stages and the turn threshold in (0, 1)");
   if (opt.photo_stages < 0 || opt.photo_stages >= num_stages)
     throw std::invalid_argument("ASM training: photo_stages must leave at least one tracking stage");
   // The quality stage: the last one tracking runs (later ones are photo-only).
@@ -223,8 +227,37 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
       target.row(j) = step_target(model.basis_, poses[j], shapes[j], smp.truth).transpose();
     });
     st.update = ridge_fit(phi, target, opt.ridge, opt.threads, &st.feature_mean, &st.step_mean);
+    // Pose bins: the turned shapes' own update, fitted to what the shared one leaves of their steps
+    // (so that a bin with few faces stays close to the shared update).
+    std::vector<float> turn(n);
+    for (int j = 0; j < n; ++j) turn[j] = head_turn(shapes[j]);
+    if (static_cast<int>(s) >= num_stages - opt.turn_stages) {
+      st.turn_threshold = opt.turn_threshold;
+      for (int b = 0; b < 2; ++b) {
+        std::vector<int> rows;
+        for (int j = 0; j < n; ++j)
+          if (b == 0 ? turn[j] < -opt.turn_threshold : turn[j] > opt.turn_threshold) rows.push_back(j);
+        if (rows.size() < 10)
+          throw std::invalid_argument("ASM training: only " + std::to_string(rows.size()) +
+                                      " turned shapes at stage " + std::to_string(s) +
+                                      " for the pose bins (lower the turn threshold)");
+        RowMatrix xb(static_cast<int>(rows.size()), d);
+        Eigen::MatrixXf residual(static_cast<int>(rows.size()), m_out);
+        for (size_t r = 0; r < rows.size(); ++r) {
+          xb.row(r) = phi.row(rows[r]);
+          residual.row(r) =
+              target.row(rows[r]) - (st.update * phi.row(rows[r]).transpose() + st.step_mean).transpose();
+        }
+        Eigen::VectorXf mx, my;
+        const Eigen::MatrixXf dw = ridge_fit(xb, residual, opt.ridge, opt.threads, &mx, &my);
+        st.turned[b].update = st.update + dw;
+        st.turned[b].step_mean = st.step_mean + my - dw * mx;
+        log("ASM: stage %zu pose bin %d: %zu shapes\n", s, b, rows.size());
+      }
+    }
     parallel_for(n, opt.threads, [&](int j) {
-      Eigen::VectorXf step = st.update * phi.row(j).transpose() + st.step_mean;
+      const auto [update, step_mean] = st.step_for(turn[j]);
+      Eigen::VectorXf step = *update * phi.row(j).transpose() + *step_mean;
       shapes[j] = detail::apply_step(pdm, model.basis_, poses[j], shapes[j], step);
     });
     if (static_cast<int>(s) == q_stage) {

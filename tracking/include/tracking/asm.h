@@ -13,8 +13,10 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace toonface {
@@ -81,8 +83,28 @@ struct AsmStage {
   Eigen::MatrixXf update;        ///< m x D: descriptors -> step in the PDM's tangent basis
   Eigen::VectorXf feature_mean;  ///< D: centring of the descriptors
   Eigen::VectorXf step_mean;     ///< m: mean step
+  /// Pose bins (0: none): a shape whose head_turn() is below -turn_threshold takes the step of
+  /// turned[0], above +turn_threshold that of turned[1], else `update`. One linear update for every
+  /// pose averages frontal faces with profiles; the jaw of a turned head needs its own.
+  float turn_threshold = 0.f;
+  struct TurnedUpdate {
+    Eigen::MatrixXf update;     ///< m x D, on descriptors centred by feature_mean
+    Eigen::VectorXf step_mean;  ///< m
+  };
+  TurnedUpdate turned[2];
   int descriptor_size() const { return kNumLandmarks * grid * grid * 8; }
+  /// \brief The update and mean step for a shape of head turn \p turn (see head_turn()).
+  std::pair<const Eigen::MatrixXf*, const Eigen::VectorXf*> step_for(float turn) const {
+    if (turn_threshold > 0.f && turn < -turn_threshold) return {&turned[0].update, &turned[0].step_mean};
+    if (turn_threshold > 0.f && turn > turn_threshold) return {&turned[1].update, &turned[1].step_mean};
+    return {&update, &step_mean};
+  }
 };
+
+/// \brief How far a shape's head is turned, from its 2D points alone: where the nose tip (30) sits
+/// between the jaw's ends (0, 16) along the eye line, -1 (at point 0) .. 0 (midway) .. 1 (at point 16).
+/// Mirroring the shape (iBUG permutation) negates it.
+float head_turn(const Landmarks& shape);
 
 /// Options for training an ASM.
 struct AsmTrainOptions {
@@ -98,6 +120,10 @@ struct AsmTrainOptions {
   /// whose descriptors the quality predictor reads. A finer last stage for photos without slowing
   /// tracking.
   int photo_stages = 0;
+  /// Pose bins in the last turn_stages stages: shapes turned beyond +-turn_threshold (head_turn())
+  /// get their own update, trained on the residual of the shared one (0 stages: none).
+  int turn_stages = 0;
+  float turn_threshold = 0.45f;
   bool verbose = true;
 };
 
@@ -285,6 +311,13 @@ class ActiveShapeModel final : public LandmarkFitter {
     std::vector<float> row_scale;
   };
   std::vector<HalfUpdate> half_updates_;  ///< one per stage, or empty
+  /// A turned update's difference from the shared one as the file stores it (8-bit values, row-major,
+  /// and a float scale per row): load() keeps it so that save() writes the same bytes back.
+  struct ByteDelta {
+    std::vector<int8_t> values;
+    std::vector<float> row_scale;
+  };
+  std::vector<std::array<ByteDelta, 2>> turned_bytes_;  ///< one pair per stage, or empty
 };
 
 /// \brief The default path of the committed model (tracking/models/asm68.tfasm in the source tree).
