@@ -219,6 +219,36 @@ TEST(EyeOpennessModel, ClosedEyePaintingChangesOnlyTheEye) {
   EXPECT_THROW(close_eye(cv::Mat(), d.landmarks, false), std::invalid_argument);
 }
 
+// A squint: narrow_eye() keeps the middle of the eye (the iris at the centre) and closes the lids in
+// over the rest, so that less of the white is seen; nothing far from the eye moves, and a factor of 1
+// changes nothing.
+TEST(EyeOpennessModel, NarrowedEyeKeepsItsMiddleAndLosesTheRest) {
+  std::mt19937 rng(7);
+  const DrawnEye d = drawn_eye(0.4, rng);
+  const cv::Mat narrowed = narrow_eye(d.image, d.landmarks, false, 0.4);
+  const cv::Point centre(static_cast<int>(0.5f * (d.landmarks(36, 0) + d.landmarks(39, 0))),
+                         static_cast<int>(d.landmarks(36, 1)));
+  ASSERT_EQ(d.image.at<uchar>(centre), 40) << "the drawn iris";
+  EXPECT_NEAR(narrowed.at<uchar>(centre), 40, 2) << "the middle of the eye stays";
+  auto white = [](const cv::Mat& m) { return cv::countNonZero(m == 225); };
+  const int before = white(d.image), after = white(narrowed);
+  EXPECT_GT(before, 100);
+  EXPECT_LT(after, 0.6 * before) << "the lids cover part of the white";
+  EXPECT_GT(after, 0.1 * before) << "a squint, not a closed eye";
+  cv::Mat diff;
+  cv::absdiff(narrowed, d.image, diff);
+  cv::Mat outside = diff.clone();
+  outside(cv::Rect(30, 20, 100, 80)).setTo(0);
+  EXPECT_EQ(cv::countNonZero(outside), 0);
+  cv::absdiff(narrow_eye(d.image, d.landmarks, false, 1.0), d.image, diff);
+  double most = 0;
+  cv::minMaxLoc(diff, nullptr, &most);
+  EXPECT_LE(most, 1.0) << "factor 1 is the identity (up to interpolation rounding)";
+  EXPECT_THROW(narrow_eye(cv::Mat(), d.landmarks, false, 0.5), std::invalid_argument);
+  EXPECT_THROW(narrow_eye(d.image, d.landmarks, false, 0.0), std::invalid_argument);
+  EXPECT_THROW(narrow_eye(d.image, d.landmarks, false, 1.5), std::invalid_argument);
+}
+
 TEST(EyeOpennessModel, CommittedModelTellsClosedFromOpenEyesOnHeldOutFaces) {
   // The 300-W faces train-eyes never saw (every 10th of each folder), at their annotated corners.
   TOONFACE_REQUIRE_DATA("faces/300w/afw");

@@ -118,8 +118,13 @@ void add_eyes_commands(CLI::App& app) {
   train->add_option("--report", t->report, "JSON report of the cross-validation");
   train->add_flag("--synthetic-closed", t->samples.synthetic_closed,
                   "also train on a painted-closed copy of each clearly open eye (labelled closed)");
-  train->add_option("--closed-examples", t->closed_examples,
-                    "write a PNG of the first N faces' eyes, open and painted closed, to check the painting");
+  train->add_flag("--synthetic-narrow", t->samples.synthetic_narrow,
+                  "also train on a narrowed (squinting) copy of each clearly open eye, labelled with its "
+                  "narrowed gap");
+  train->add_option(
+      "--closed-examples", t->closed_examples,
+      "write a PNG of the first 12 faces' eyes: open, painted closed and narrowed (factor 0.4), to "
+      "check the synthetic eyes");
   train->add_flag("--no-face-placement", t->no_face_placement,
                   "train on patches at the annotated eye corners only (not also at the face-placed ones)");
   train->add_option("--placement", t->placement, "the cross-validation's patch placement: own, face or both")
@@ -149,6 +154,8 @@ void add_eyes_commands(CLI::App& app) {
           tiles.push_back(canonical_eye_patch(faces[i].grey, faces[i].truth, left));
           tiles.push_back(
               canonical_eye_patch(close_eye(faces[i].grey, faces[i].truth, left), faces[i].truth, left));
+          tiles.push_back(canonical_eye_patch(narrow_eye(faces[i].grey, faces[i].truth, left, 0.4),
+                                              faces[i].truth, left));
         }
         cv::Mat row;
         cv::hconcat(tiles, row);
@@ -233,6 +240,7 @@ void add_eyes_commands(CLI::App& app) {
           {"jitter_sd", t->samples.jitter_sd},
           {"face_placement_training", !t->no_face_placement},
           {"synthetic_closed", t->samples.synthetic_closed},
+          {"synthetic_narrow", t->samples.synthetic_narrow},
           {"placement", t->placement},
           {"cv_mae", mae / static_cast<double>(truth.size())},
           {"cv_correlation", pearson(gap, truth)},

@@ -4,6 +4,7 @@
 #include <Eigen/QR>
 
 #if defined(__x86_64__) && defined(__GNUC__)
+#include <cpuid.h>
 #include <immintrin.h>
 #endif
 
@@ -142,7 +143,11 @@ __attribute__((target("avx2,f16c"))) void half_product_avx2(const uint16_t* halv
 
 bool fast_half_product() {
 #if TOONFACE_ASM_F16C
-  static const bool fast = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+  // F16C from cpuid: clang's __builtin_cpu_supports does not know "f16c".
+  static const bool fast = [] {
+    unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+    return __builtin_cpu_supports("avx2") && __get_cpuid(1, &eax, &ebx, &ecx, &edx) && (ecx & bit_F16C) != 0;
+  }();
   return fast;
 #else
   return false;

@@ -7,6 +7,7 @@
 #include <opencv2/photo.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -198,6 +199,68 @@ cv::Mat close_eye(const cv::Mat& image, const Landmarks& u, bool left_eye) {
   return out;
 }
 
+cv::Mat narrow_eye(const cv::Mat& image, const Landmarks& u, bool left_eye, double factor) {
+  if (image.empty() || image.type() != CV_8UC1) throw std::invalid_argument("narrow eye: needs a grey image");
+  if (!(factor > 0.0 && factor <= 1.0))
+    throw std::invalid_argument("narrow eye: the factor must be in (0, 1]");
+  const int o = left_eye ? 42 : 36;
+  cv::Mat out = image.clone();
+  // The eye's frame: t along the corners' line, n across it (downwards in the image).
+  const Eigen::Vector2f a = u.row(o).transpose(), axis = (u.row(o + 3) - u.row(o)).transpose();
+  const float width = axis.norm();
+  if (!(width > 4.f)) return out;
+  const Eigen::Vector2f e = axis / width, normal(-e.y(), e.x());
+  auto local = [&](int k) {
+    const Eigen::Vector2f d = u.row(k).transpose() - a;
+    return Eigen::Vector2f(d.dot(e), d.dot(normal));
+  };
+  // The lids as polylines over t: upper o, o+1, o+2, o+3; lower o, o+5, o+4, o+3.
+  const std::array<Eigen::Vector2f, 4> upper = {local(o), local(o + 1), local(o + 2), local(o + 3)};
+  const std::array<Eigen::Vector2f, 4> lower = {local(o), local(o + 5), local(o + 4), local(o + 3)};
+  auto at = [](const std::array<Eigen::Vector2f, 4>& lid, float t) {
+    for (int i = 0; i < 3; ++i)
+      if (t <= lid[i + 1].x() || i == 2) {
+        const float span = lid[i + 1].x() - lid[i].x();
+        const float w = span > 1e-6f ? std::clamp((t - lid[i].x()) / span, 0.f, 1.f) : 0.f;
+        return lid[i].y() + w * (lid[i + 1].y() - lid[i].y());
+      }
+    return lid[3].y();
+  };
+  const float band = 0.5f * width;  // how far above and below the lids the skin follows them
+  float x0 = image.cols, y0 = image.rows, x1 = 0, y1 = 0;
+  for (int k = o; k < o + 6; ++k)
+    x0 = std::min(x0, u(k, 0)), y0 = std::min(y0, u(k, 1)), x1 = std::max(x1, u(k, 0)),
+    y1 = std::max(y1, u(k, 1));
+  const float pad = band + 0.3f * width;
+  const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(x0 - pad), static_cast<int>(y0 - pad)),
+                                cv::Point(static_cast<int>(x1 + pad) + 1, static_cast<int>(y1 + pad) + 1)) &
+                       cv::Rect(0, 0, image.cols, image.rows);
+  if (box.width < 4 || box.height < 4) return out;
+  cv::Mat map_x(box.size(), CV_32F), map_y(box.size(), CV_32F);
+  const auto f = static_cast<float>(factor);
+  for (int y = 0; y < box.height; ++y)
+    for (int x = 0; x < box.width; ++x) {
+      const Eigen::Vector2f p(static_cast<float>(x + box.x), static_cast<float>(y + box.y));
+      const Eigen::Vector2f d = p - a;
+      const float t = d.dot(e), n = d.dot(normal);
+      Eigen::Vector2f src = p;
+      if (t > 0.f && t < width) {
+        const float nu = at(upper, t), nl = at(lower, t);
+        const float centre = 0.5f * (nu + nl), half = std::max(0.5f * (nl - nu), 0.f);
+        const float dn = n - centre, dist = std::abs(dn);
+        float from = dist;  // the middle band of the opening stays; the lids close in over the rest
+        if (dist > f * half && dist <= half + band)
+          from = half + (dist - f * half) * band / std::max(half + band - f * half, 1e-6f);
+        src = a + t * e + (centre + std::copysign(from, dn)) * normal;
+      }
+      map_x.at<float>(y, x) = src.x();
+      map_y.at<float>(y, x) = src.y();
+    }
+  cv::Mat roi = out(box);
+  cv::remap(image, roi, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+
 std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
                                    const EyeSampleOptions& options, std::mt19937& rng) {
   std::vector<EyeSample> out;
@@ -209,6 +272,11 @@ std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
     // The eye as it is, and (synthetic_closed) painted closed.
     std::vector<std::pair<cv::Mat, double>> versions = {{image, gap}};
     if (options.synthetic_closed && gap > 0.2) versions.emplace_back(close_eye(image, truth, left), 0.0);
+    if (options.synthetic_narrow && gap > 0.25) {
+      // A squint: the lids closed in to 25-60% of the opening, the middle of the eye still seen.
+      const double factor = std::uniform_real_distribution<double>(0.25, 0.6)(rng);
+      versions.emplace_back(narrow_eye(image, truth, left, factor), factor * gap);
+    }
     for (std::size_t v = 0; v < versions.size(); ++v)
       for (int placed = 0; placed < (options.mean_shape ? 2 : 1); ++placed)
         // The painted copies without jitters: a fifth of the patches, not half.

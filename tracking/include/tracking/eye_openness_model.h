@@ -65,11 +65,21 @@ struct EyeSampleOptions {
   /// with the surrounding skin and a lash line drawn where the lids meet, labelled gap 0. 300-W has
   /// few closed eyes (77 of 2414 under 0.08), too few to tell a closed eye from a narrow one.
   bool synthetic_closed = false;
+  /// Also a narrowed copy of each clearly open eye (gap > 0.25, narrow_eye() by a random factor
+  /// 0.25-0.6, labelled with the narrowed gap): a squint, where the lids cover the top and bottom of
+  /// the eye but its middle is still seen. What a closed eye must be told from.
+  bool synthetic_narrow = false;
 };
 
 /// \brief \p image (grey) with the eye of \p landmarks closed as eye_samples() paints it: only the
 /// neighbourhood of the eye changes. \throw std::invalid_argument for an empty or non-grey image.
 cv::Mat close_eye(const cv::Mat& image, const Landmarks& landmarks, bool left_eye);
+
+/// \brief \p image (grey) with the eye of \p landmarks narrowed as in a squint: inside the eye the
+/// middle \p factor of the opening stays where it is and the lids close in over the rest; the skin
+/// above and below follows them over half an eye width. The lid gap becomes \p factor times the old.
+/// \throw std::invalid_argument for an empty or non-grey image, or a factor outside (0, 1].
+cv::Mat narrow_eye(const cv::Mat& image, const Landmarks& landmarks, bool left_eye, double factor);
 
 /// Where an eye's patch is placed: at the tracker's own eye corners, at the corners the rest of the face
 /// implies (the mean shape's, mapped by the similarity that best fits the brows, nose and the four eye
