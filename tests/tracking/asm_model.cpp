@@ -282,6 +282,7 @@ TEST(AsmModel, TrackingEndsAtTheQualityStage) {
   ASSERT_GE(faces.size(), 2u);
   cv::Mat image = cv::imread(faces[0].image, cv::IMREAD_GRAYSCALE);
   Landmarks start = m.start_shape(detector_like_box(read_pts(faces[0].pts)));
+  m.set_tracking_start_shape(1.f);  // the same start for both
   FitResult tracked = m.fit_from(image, start);
   FitResult full = m.search(image, start, m.tracking_first_stage());
   EXPECT_NEAR(tracked.quality, full.quality, 1e-6f);

@@ -498,11 +498,26 @@ std::vector<BoxStart> default_box_starts() {
   return {BoxStart{}, BoxStart{1.f, 0.f, 0.f, -0.225f}, BoxStart{1.f, 0.f, 0.f, 0.225f}};
 }
 
+void ActiveShapeModel::set_tracking_start_shape(float fraction) {
+  if (!(fraction >= 0.f && fraction <= 1.f))
+    throw std::invalid_argument("ASM: the tracking start's shape fraction must be in [0, 1]");
+  tracking_start_shape_ = fraction;
+}
+
 FitResult ActiveShapeModel::fit_from(const cv::Mat& image, const Landmarks& start) const {
   check_image(image);
   if (!start.allFinite()) throw std::invalid_argument("start shape is not finite");
-  // Tracking ends at the quality stage: later stages are for photo fits only.
-  return search_impl(image, false, start, tracking_first_stage_, quality_stage_ + 1, nullptr);
+  // Tracking ends at the quality stage: later stages are for photo fits only. The start keeps the
+  // previous frame's pose but only part of its shape, as the training's tracking starts do: a full
+  // previous shape carries its errors into the next frame, and on a fast turn the far jaw drifts
+  // off the face frame after frame.
+  Landmarks from = start;
+  if (tracking_start_shape_ < 1.f) {
+    PdmFit f = fit_pdm(pdm_, start);
+    f.params *= tracking_start_shape_;
+    from = pdm_shape(pdm_, f);
+  }
+  return search_impl(image, false, from, tracking_first_stage_, quality_stage_ + 1, nullptr);
 }
 
 std::string default_asm_model_path() { return std::string(TOONFACE_TRACKING_MODEL_DIR) + "/asm68.tfasm"; }

@@ -280,6 +280,12 @@ class ActiveShapeModel final : public LandmarkFitter {
   /// moved little (faster; default on). Off = every stage resamples exactly as in training.
   bool reuse_frames() const { return reuse_frames_; }
   void set_reuse_frames(bool reuse) { reuse_frames_ = reuse; }
+  /// How much of the previous frame's shape (its PDM parameters) fit_from() starts from; its pose is
+  /// kept whole. Default 0.5: the training's tracking-like starts weaken the true shape by a factor
+  /// drawn from U(0, 1), so the stages expect about half of it. 1: the previous shape as it is.
+  float tracking_start_shape() const { return tracking_start_shape_; }
+  /// \throw std::invalid_argument unless 0 <= \p fraction <= 1.
+  void set_tracking_start_shape(float fraction);
 
  private:
   /// The search on \p image (or its mirror image) through stages [first_stage, end_stage) (-1 = all),
@@ -299,6 +305,7 @@ class ActiveShapeModel final : public LandmarkFitter {
   int tracking_first_stage_ = 1;
   int quality_stage_ = 0;  ///< set by load() and train()
   bool reuse_frames_ = true;
+  float tracking_start_shape_ = 0.5f;
   std::vector<BoxStart> box_starts_ = default_box_starts();
   float disagreement_weight_ = kDefaultDisagreementWeight;
   StartRanker ranker_;  ///< empty (not valid) = none
