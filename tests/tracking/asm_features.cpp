@@ -32,19 +32,6 @@ cv::Mat test_image(int channels) {
   return image;
 }
 
-// The fast atan2 the features use (its polynomial defines the bins).
-float reference_angle(float y, float x) {
-  float ax = std::abs(x), ay = std::abs(y);
-  float mx = std::max(ax, ay), mn = std::min(ax, ay);
-  if (mx == 0.f) return 0.f;
-  float t = mn / mx, s = t * t;
-  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * t + t;
-  if (ay > ax) r = 1.57079637f - r;
-  if (x < 0) r = 3.14159274f - r;
-  if (y < 0) r = 6.28318548f - r;
-  return r;
-}
-
 // The descriptors computed the plain way: the whole frame by cv::warpAffine, soft-binned gradients,
 // a double-precision integral image, bilinear corner lookups, SIFT-style normalization.
 std::vector<float> reference_descriptors(const cv::Mat& image, const cv::Matx23f& m, cv::Size size,
@@ -67,7 +54,7 @@ std::vector<float> reference_descriptors(const cv::Mat& image, const cv::Matx23f
           float(grey.at<uchar>(std::min(y + 1, h - 1), x)) - float(grey.at<uchar>(std::max(y - 1, 0), x));
       float mag = std::sqrt(gx * gx + gy * gy);
       if (mag > 0.f) {
-        float pos = reference_angle(gy, gx) * (8.f / 6.28318548f);
+        float pos = detail::fast_angle(gy, gx) * (8.f / 6.28318548f);
         int b = static_cast<int>(pos);
         float f = pos - static_cast<float>(b);
         row[b & 7] += mag * (1.f - f);

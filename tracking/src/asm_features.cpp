@@ -40,19 +40,6 @@ inline void cell_edges(float v0, float cell, int grid, float hi, int* index, flo
   }
 }
 
-// atan2 in [0, 2pi) to about 0.3 degree: plenty for 45-degree bins, much cheaper than std::atan2.
-inline float fast_angle(float y, float x) {
-  float ax = std::abs(x), ay = std::abs(y);
-  float mx = std::max(ax, ay), mn = std::min(ax, ay);
-  if (mx == 0.f) return 0.f;
-  float t = mn / mx, s = t * t;
-  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * t + t;
-  if (ay > ax) r = 1.57079637f - r;
-  if (x < 0) r = 3.14159274f - r;
-  if (y < 0) r = 6.28318548f - r;
-  return r;
-}
-
 // Each pixel's vote: its magnitude split linearly between the two orientation bins nearest to its
 // angle. `bin` gets the lower bin, `votes` the pair of votes (lower bin, next bin) in fixed point
 // (units of 1 / scale). The gradient is gx = right - left, gy = down - up. Every variant below does

@@ -12,10 +12,26 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 namespace toonface::detail {
+
+/// \brief atan2(y, x) in [0, 2pi) to about 0.3 degree: plenty for 45-degree bins, much cheaper than
+/// std::atan2. Its polynomial defines the orientation bins (the SIMD paths use the same one).
+inline float fast_angle(float y, float x) {
+  float ax = std::abs(x), ay = std::abs(y);
+  float mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (mx == 0.f) return 0.f;
+  float t = mn / mx, s = t * t;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * t + t;
+  if (ay > ax) r = 1.57079637f - r;
+  if (x < 0) r = 3.14159274f - r;
+  if (y < 0) r = 6.28318548f - r;
+  return r;
+}
 
 /// The instruction sets the features' hot loops can use; every one gives bit-identical results.
 enum class SimdLevel { scalar, sse2, avx2 };
