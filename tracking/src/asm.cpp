@@ -291,7 +291,7 @@ FitResult ActiveShapeModel::search_impl(const cv::Mat& image, bool mirrored, con
     }
     // The turned bins' weights are the shared ones plus 8-bit differences: not float16, so they
     // take the float product.
-    const auto [update, step_mean] = st.step_for(head_turn(shape));
+    const auto [update, step_mean] = st.step_for(st.turn_threshold > 0.f ? head_turn(shape) : 0.f);
     Eigen::VectorXf step(st.step_mean.size());
     if (update == &st.update && half_updates_.size() == stages_.size() && detail::fast_half_product()) {
       const HalfUpdate& h = half_updates_[s];
@@ -655,7 +655,8 @@ void ActiveShapeModel::save(const std::string& path) const {
   w.f32(box_dy_);
   w.u32(static_cast<uint32_t>(tracking_first_stage_));
   w.u32(static_cast<uint32_t>(stages_.size()));
-  for (const AsmStage& s : stages_) {
+  for (size_t si = 0; si < stages_.size(); ++si) {
+    const AsmStage& s = stages_[si];
     w.f32(s.frame_iod);
     w.f32(s.cell);
     w.u32(static_cast<uint32_t>(s.grid));
@@ -680,7 +681,6 @@ void ActiveShapeModel::save(const std::string& path) const {
       if (s.turn_threshold > 0.f)
         for (int b = 0; b < 2; ++b) {
           const AsmStage::TurnedUpdate& t = s.turned[b];
-          const size_t si = static_cast<size_t>(&s - stages_.data());
           const ByteDelta* kept = si < turned_bytes_.size() ? &turned_bytes_[si][b] : nullptr;
           if (kept && !kept->values.empty()) {  // as loaded: the same bytes
             const size_t cols = kept->values.size() / kept->row_scale.size();

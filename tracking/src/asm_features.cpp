@@ -400,21 +400,32 @@ void OrientationIntegral::build_region(const cv::Mat& image, const cv::Matx23f& 
   }
 }
 
-bool OrientationIntegral::covers(const Landmarks& points, float cell, int grid) const {
+struct OrientationIntegral::CellCorners {
+  int ix[kNumLandmarks][kMaxGrid + 1], iy[kNumLandmarks][kMaxGrid + 1];
+  float fx[kNumLandmarks][kMaxGrid + 1], fy[kNumLandmarks][kMaxGrid + 1];
+};
+
+bool OrientationIntegral::cell_corners(const Landmarks& points, float cell, int grid, CellCorners& c) const {
   if (grid < 1 || grid > kMaxGrid || integral_.empty()) return false;
-  const float half = 0.5f * cell * grid;
   const float hi_x = static_cast<float>(width_) - 1e-3f, hi_y = static_cast<float>(height_) - 1e-3f;
-  int ix[kMaxGrid + 1], iy[kMaxGrid + 1];
-  float f[kMaxGrid + 1];
+  const float half = 0.5f * cell * grid;
   for (int i = 0; i < kNumLandmarks; ++i) {
-    cell_edges(points(i, 0) + 0.5f - half, cell, grid, hi_x, ix, f);
-    cell_edges(points(i, 1) + 0.5f - half, cell, grid, hi_y, iy, f);
+    // +0.5: pixel centres are at integer coordinates, integral corners at pixel edges.
+    cell_edges(points(i, 0) + 0.5f - half, cell, grid, hi_x, c.ix[i], c.fx[i]);
+    cell_edges(points(i, 1) + 0.5f - half, cell, grid, hi_y, c.iy[i], c.fy[i]);
+    const int* ix = c.ix[i];
+    const int* iy = c.iy[i];
     if (ix[0] < region_.x || ix[grid] + 1 > region_.x + region_.width || iy[0] < region_.y ||
         iy[grid] + 1 > region_.y + region_.height || ix[grid] + 1 - ix[0] > max_box_ ||
         iy[grid] + 1 - iy[0] > max_box_)
       return false;
   }
   return true;
+}
+
+bool OrientationIntegral::covers(const Landmarks& points, float cell, int grid) const {
+  CellCorners c;
+  return cell_corners(points, cell, grid, c);
 }
 
 namespace {
@@ -500,23 +511,15 @@ void OrientationIntegral::describe(const Landmarks& points, float cell, int grid
 }
 
 bool OrientationIntegral::try_describe(const Landmarks& points, float cell, int grid, float* out) const {
-  if (grid < 1 || grid > kMaxGrid || integral_.empty()) return false;
+  // Every landmark's cell edges first: nothing is written unless all of them are covered.
+  CellCorners corners;
+  if (!cell_corners(points, cell, grid, corners)) return false;
   const size_t stride = static_cast<size_t>(region_.width + 1) * 8;
   const int dims = grid * grid * 8;
-  const float hi_x = static_cast<float>(width_) - 1e-3f, hi_y = static_cast<float>(height_) - 1e-3f;
-  const float half = 0.5f * cell * grid;
-  // Every landmark's cell edges first: nothing is written unless all of them are covered.
-  int ix[kNumLandmarks][kMaxGrid + 1], iy[kNumLandmarks][kMaxGrid + 1];
-  float fx[kNumLandmarks][kMaxGrid + 1], fy[kNumLandmarks][kMaxGrid + 1];
-  for (int i = 0; i < kNumLandmarks; ++i) {
-    // +0.5: pixel centres are at integer coordinates, integral corners at pixel edges.
-    cell_edges(points(i, 0) + 0.5f - half, cell, grid, hi_x, ix[i], fx[i]);
-    cell_edges(points(i, 1) + 0.5f - half, cell, grid, hi_y, iy[i], fy[i]);
-    if (ix[i][0] < region_.x || ix[i][grid] + 1 > region_.x + region_.width || iy[i][0] < region_.y ||
-        iy[i][grid] + 1 > region_.y + region_.height || ix[i][grid] + 1 - ix[i][0] > max_box_ ||
-        iy[i][grid] + 1 - iy[i][0] > max_box_)
-      return false;
-  }
+  auto& ix = corners.ix;
+  auto& iy = corners.iy;
+  auto& fx = corners.fx;
+  auto& fy = corners.fy;
   // A floor on the histogram's norm so that flat skin does not get amplified noise.
   const float floor = 4.f * cell * cell * grid * grid;
   for (int i = 0; i < kNumLandmarks; ++i) {

@@ -68,6 +68,9 @@ class OrientationIntegral {
   SimdLevel simd_level() const { return simd_; }
 
  private:
+  struct CellCorners;  // every landmark's cell edges in integral corners, and their fractions
+  /// \brief The corners describe(points, cell, grid) reads into \p c; false unless all are integrated.
+  bool cell_corners(const Landmarks& points, float cell, int grid, CellCorners& c) const;
   void build_region(const cv::Mat& image, const cv::Matx23f& image_to_frame, cv::Rect region, float extent);
 
   int width_ = 0, height_ = 0;         // the frame

@@ -229,9 +229,10 @@ ActiveShapeModel ActiveShapeModel::train(const std::vector<AsmTrainingFace>& fac
     st.update = ridge_fit(phi, target, opt.ridge, opt.threads, &st.feature_mean, &st.step_mean);
     // Pose bins: the turned shapes' own update, fitted to what the shared one leaves of their steps
     // (so that a bin with few faces stays close to the shared update).
-    std::vector<float> turn(n);
-    for (int j = 0; j < n; ++j) turn[j] = head_turn(shapes[j]);
-    if (static_cast<int>(s) >= num_stages - opt.turn_stages) {
+    const bool binned = static_cast<int>(s) >= num_stages - opt.turn_stages;
+    std::vector<float> turn(n, 0.f);
+    if (binned) {
+      for (int j = 0; j < n; ++j) turn[j] = head_turn(shapes[j]);
       st.turn_threshold = opt.turn_threshold;
       for (int b = 0; b < 2; ++b) {
         std::vector<int> rows;
