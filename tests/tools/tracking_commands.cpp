@@ -1,7 +1,9 @@
-// The tracking commands (train-asm, eval-landmarks, eval-video) on bad input: a clear one-line error
-// and a non-zero exit, never a crash.
+// The tracking commands (train-asm, eval-landmarks, eval-video, the eye commands) on bad input: a clear
+// one-line error and a non-zero exit, never a crash; and eval-eyes-video on one labelled blink.
 #include "run_command.h"
 #include "test_data.h"
+
+#include <nlohmann/json.hpp>
 
 #include <fstream>
 
@@ -99,4 +101,35 @@ TEST(TrackingCommands, EyeModelCommandsOnBadInput) {
                "not a toonface eye model");
   expect_error(run("eval-weights-yale --report " + dir + "/y.json --eye-model " + dir + "/bad.tfeye"),
                "eye model");
+  // Video eye labels: a missing file, a bad file, a clip that is not there.
+  expect_error(run("eval-eyes-video " + dir + "/none.csv --report " + dir + "/v.json"), "none.csv");
+  std::ofstream(dir + "/bad.csv") << "clip: video/x.webm\nframe,state\n4,blinking\n";
+  expect_error(run("eval-eyes-video " + dir + "/bad.csv --report " + dir + "/v.json"), "state 'blinking'");
+  std::ofstream(dir + "/gone.csv") << "clip: video/no_such_clip.webm\nframe,state\n4,closed\n";
+  expect_error(run("eval-eyes-video " + dir + "/gone.csv --data " + dir + " --report " + dir + "/v.json"),
+               "cannot open video");
+  expect_error(run("train-eyes " + faces + " -o " + dir + "/m.tfeye --video-labels " + dir + "/bad.csv"),
+               "state 'blinking'");
+}
+
+TEST(TrackingCommands, EvalEyesVideoOnLabelledFrames) {
+  TOONFACE_REQUIRE_DATA("video/franck.webm");
+  const std::string dir = toonface::test::scratch_dir("eyes_video");
+  // One blink of franck.webm (frames 612-616, as tracking/data/franck-eye-states.csv has it).
+  std::ofstream(dir + "/blink.csv")
+      << "clip: video/franck.webm\nframe,state\n612,open\n613,open\n614,closed\n"
+         "615,closed\n616,narrow\n";
+  const CommandResult r = run("eval-eyes-video " + dir + "/blink.csv --report " + dir + "/r.json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(dir + "/r.json");
+  const nlohmann::json report = nlohmann::json::parse(in);
+  EXPECT_EQ(report["closed_eyes"].get<int>(), 4);
+  EXPECT_EQ(report["narrow_eyes"].get<int>(), 2);
+  EXPECT_GE(report["open_eyes"].get<int>(), 4 + 2 * 10);  // labelled and unlabelled open frames before 600
+  // The committed eye model sees this blink: its closed eyes more closed than every open one.
+  EXPECT_EQ(report["model"]["closed_vs_open_auc"].get<double>(), 1.0);
+  EXPECT_GT(report["model"]["mean_closure_closed"].get<double>(), 0.6);
+  EXPECT_LT(report["model"]["mean_closure_open"].get<double>(), 0.3);
+  for (const char* key : {"templates", "mean_model_templates", "max_model_templates", "asm_lid_points"})
+    EXPECT_TRUE(report.contains(key)) << key;
 }

@@ -249,6 +249,28 @@ TEST(EyeOpennessModel, NarrowedEyeKeepsItsMiddleAndLosesTheRest) {
   EXPECT_THROW(narrow_eye(d.image, d.landmarks, false, 1.5), std::invalid_argument);
 }
 
+TEST(EyeOpennessModel, VideoSamplesTakeTheGivenGapsAtTheGivenPoints) {
+  std::mt19937 rng(8);
+  const DrawnEye d = drawn_eye(0.3, rng);
+  Landmarks u = d.landmarks;
+  for (int k = 36; k < 42; ++k) u.row(k + 6) = u.row(k);  // the "left" eye at the same place
+  EyeSampleOptions options;
+  options.jitters = 2;
+  options.synthetic_closed = options.synthetic_narrow = true;  // ignored: no lid points to paint by
+  const std::vector<EyeSample> s = eye_samples_at(d.image, u, 0.0, 0.25, options, rng);
+  ASSERT_EQ(s.size(), 2u * 3u * 2u);  // two eyes, 1 + 2 jitters, mirrored
+  int right = 0, left = 0;
+  for (const EyeSample& e : s) right += e.gap == 0.0, left += e.gap == 0.25;
+  EXPECT_EQ(right, 6);
+  EXPECT_EQ(left, 6);
+  // The first (unjittered) right-eye patch is the canonical patch at the given points, mirrored and not.
+  const cv::Mat at = canonical_eye_patch(d.image, u, false);
+  EXPECT_EQ(cv::norm(s[1].patch, at, cv::NORM_INF), 0.0);
+  cv::Mat flipped;
+  cv::flip(at, flipped, 1);
+  EXPECT_EQ(cv::norm(s[0].patch, flipped, cv::NORM_INF), 0.0);
+}
+
 TEST(EyeOpennessModel, CommittedModelTellsClosedFromOpenEyesOnHeldOutFaces) {
   // The 300-W faces train-eyes never saw (every 10th of each folder), at their annotated corners.
   TOONFACE_REQUIRE_DATA("faces/300w/afw");

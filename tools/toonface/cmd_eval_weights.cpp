@@ -373,7 +373,11 @@ void add_eval_weights_command(CLI::App& app) {
                               {"jawOpen", w("jawOpen")},
                               {"browInnerUp", 0.5 * (w("browInnerUp_L") + w("browInnerUp_R"))},
                               {"eyeBlink_L", w("eyeBlink_L")},
-                              {"eyeBlink_R", w("eyeBlink_R")}};
+                              {"eyeBlink_R", w("eyeBlink_R")},
+                              {"eyeSquint_L", w("eyeSquint_L")},
+                              {"eyeSquint_R", w("eyeSquint_R")},
+                              {"cheekSquint_L", w("cheekSquint_L")},
+                              {"cheekSquint_R", w("cheekSquint_R")}};
       };
       const nlohmann::json base = weights_of(*normal);  // last_* are still the normal photo's
       entry["normal"] = base;

@@ -6,9 +6,11 @@
 #include "face_photos.h"
 #include "tracking/asm.h"
 #include "tracking/blink.h"
+#include "tracking/eye_openness.h"
 #include "tracking/eye_openness_model.h"
 #include "tracking/face_dataset.h"
 #include "tracking/landmark_tracker.h"
+#include "video_eyes.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <set>
 
@@ -64,6 +67,49 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
 }
 
+/// The cross-validation's figures on the labelled video eyes: how the model's predicted gaps (and the
+/// ASM's own lid gaps) part closed eyes from open and from narrow ones. \p references: the closed and
+/// open reference gaps (openness 0 and 1; "read closed" is openness < 0.25, as for the photos).
+nlohmann::json video_report(const std::vector<EyeState>& state, const std::vector<double>& gap,
+                            const std::vector<double>& asm_gap, std::pair<double, double> references,
+                            bool trained_on) {
+  auto of = [&state](const std::vector<double>& v, EyeState s) {
+    std::vector<double> out;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (state[i] == s) out.push_back(v[i]);
+    return out;
+  };
+  const double read_closed = references.first + 0.25 * (references.second - references.first);
+  auto rate = [read_closed](const std::vector<double>& v) {
+    if (v.empty()) return 0.0;
+    return static_cast<double>(std::count_if(v.begin(), v.end(), [&](double g) { return g < read_closed; })) /
+           static_cast<double>(v.size());
+  };
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+  };
+  const auto closed = of(gap, EyeState::closed), narrow = of(gap, EyeState::narrow),
+             open = of(gap, EyeState::open);
+  const auto asm_closed = of(asm_gap, EyeState::closed), asm_narrow = of(asm_gap, EyeState::narrow),
+             asm_open = of(asm_gap, EyeState::open);
+  return {{"trained_on", trained_on},
+          {"closed_eyes", closed.size()},
+          {"narrow_eyes", narrow.size()},
+          {"open_eyes", open.size()},
+          {"mean_gap_closed", mean(closed)},
+          {"mean_gap_narrow", mean(narrow)},
+          {"mean_gap_open", mean(open)},
+          {"closed_vs_open_auc", closed_auc(closed, open)},
+          {"closed_vs_narrow_auc", closed_auc(closed, narrow)},
+          {"closed_read_closed_rate", rate(closed)},
+          {"narrow_read_closed_rate", rate(narrow)},
+          {"open_read_closed_rate", rate(open)},
+          {"asm_closed_vs_open_auc", closed_auc(asm_closed, asm_open)},
+          {"asm_closed_vs_narrow_auc", closed_auc(asm_closed, asm_narrow)}};
+}
+
 }  // namespace
 
 void add_eyes_commands(CLI::App& app) {
@@ -77,6 +123,9 @@ void add_eyes_commands(CLI::App& app) {
     bool no_face_placement = false;
     std::string closed_examples;
     std::string placement = "both";
+    std::vector<std::string> video_labels;
+    std::string data;
+    bool video_test_only = false, video_without_narrow = false;
     EyeSampleOptions samples;
     EyeTrainOptions train;
   };
@@ -129,11 +178,23 @@ void add_eyes_commands(CLI::App& app) {
                   "train on patches at the annotated eye corners only (not also at the face-placed ones)");
   train->add_option("--placement", t->placement, "the cross-validation's patch placement: own, face or both")
       ->check(CLI::IsMember({"own", "face", "both"}));
+  train->add_option("--video-labels", t->video_labels,
+                    "hand-made eye states of a clip (tracking/data/*-eye-states.csv): its frames train the "
+                    "model too and the cross-validation tests on them, one stretch of the clip per fold");
+  train->add_flag("--video-test-only", t->video_test_only,
+                  "use the labelled video frames only to test the cross-validation, not to train");
+  train->add_flag("--video-without-narrow", t->video_without_narrow,
+                  "train on the labelled closed and open video frames only (a narrow frame's gap is dlib's, "
+                  "bounded: a guess); the cross-validation still tests on all");
+  train->add_option("--data", t->data,
+                    "data folder the labels' clips are in (default: $TOONFACE_DATA, ../shared/data)");
   train->callback([t] {
     const auto start = std::chrono::steady_clock::now();
     if (t->cv_folds > 0 && t->report.empty()) throw std::invalid_argument("--cv-folds needs --report");
     if (t->cv_folds == 0 && t->output.empty())
       throw std::invalid_argument("train-eyes needs -o MODEL or --cv-folds");
+    for (const std::string& labels : t->video_labels)
+      read_eye_state_labels(labels);  // fail before the slow part
     const std::vector<FaceFile> files = training_faces(t->dirs, t->without_validation);
     struct Face {
       cv::Mat grey;
@@ -146,6 +207,12 @@ void add_eyes_commands(CLI::App& app) {
       bar.update(static_cast<long>(faces.size()));
     }
     bar.finish();
+    std::vector<VideoEye> video;
+    for (const std::string& labels : t->video_labels) {
+      std::vector<VideoEye> v = read_video_eyes(labels, t->data);
+      std::move(v.begin(), v.end(), std::back_inserter(video));
+    }
+    const bool train_on_video = !t->video_test_only;
     if (!t->closed_examples.empty()) {
       std::vector<cv::Mat> rows;
       for (std::size_t i = 0; i < faces.size() && rows.size() < 12; ++i) {
@@ -179,25 +246,52 @@ void add_eyes_commands(CLI::App& app) {
                                    : t->placement == "face" ? EyePlacement::face
                                                             : EyePlacement::both;
     std::mt19937 rng(t->seed);
-    auto samples_of = [&](auto keep) {
+    // The training examples: the faces \p keep takes and (train_on_video) the video frames \p keep_video
+    // takes.
+    auto samples_of = [&](auto keep, auto keep_video) {
       std::vector<EyeSample> samples;
       for (std::size_t i = 0; i < faces.size(); ++i) {
         if (!keep(i)) continue;
         const std::vector<EyeSample> s = eye_samples(faces[i].grey, faces[i].truth, t->samples, rng);
         samples.insert(samples.end(), s.begin(), s.end());
       }
+      for (const VideoEye& v : video) {
+        if (!train_on_video || !keep_video(v) || (t->video_without_narrow && v.state == EyeState::narrow))
+          continue;
+        const std::vector<EyeSample> s =
+            eye_samples_at(v.grey, v.placement, v.gap_right, v.gap_left, t->samples, rng);
+        samples.insert(samples.end(), s.begin(), s.end());
+      }
       return samples;
+    };
+    // The fold of a video frame: the clip cut into cv_folds stretches (neighbouring frames look alike).
+    auto video_fold = [&t](const VideoEye& v) {
+      return std::min(t->cv_folds - 1, static_cast<int>(v.position * t->cv_folds));
     };
     std::optional<std::pair<double, double>> cv_references;
     if (t->cv_folds > 0) {
       // Per eye of each fold: the annotated gap and the openness the fold's model sees at corners moved
       // as a tracker would place them.
       std::vector<double> truth, gap, openness, raw_gap;
+      // Per eye of the video frames: state, the model's predicted gap, the ASM's lid gap.
+      std::vector<EyeState> video_state;
+      std::vector<double> video_gap, video_asm_gap;
       for (int k = 0; k < t->cv_folds; ++k) {
         const auto fold = static_cast<std::size_t>(k), folds = static_cast<std::size_t>(t->cv_folds);
         EyeOpennessModel model =
-            EyeOpennessModel::train(samples_of([&](std::size_t i) { return i % folds != fold; }), t->train);
+            EyeOpennessModel::train(samples_of([&](std::size_t i) { return i % folds != fold; },
+                                               [&](const VideoEye& v) { return video_fold(v) != k; }),
+                                    t->train);
         model.set_mean_shape(mean_shape);
+        for (const VideoEye& v : video) {
+          if (video_fold(v) != k) continue;
+          const EyeOpenness seen = model.measure_gap(v.grey, v.placement, EyePlacement::own);
+          for (bool left : {false, true}) {
+            video_state.push_back(v.state);
+            video_gap.push_back(left ? seen.left : seen.right);
+            video_asm_gap.push_back(lid_gap_ratio(v.placement, left));
+          }
+        }
         std::normal_distribution<float> noise(0.f, 1.f);
         for (std::size_t i = fold; i < faces.size(); i += folds) {
           // Every point moved as a tracker's would be, by test_jitter_sd eye widths.
@@ -281,10 +375,25 @@ void add_eyes_commands(CLI::App& app) {
         if (truth[i] >= 0.08 && truth[i] < 0.2) narrow_gaps.push_back(raw_gap[i]);
       }
       report["cv_closed_vs_narrow_auc"] = closed_auc(closed_gaps, narrow_gaps);
+      if (!video.empty())
+        report["video"] = video_report(video_state, video_gap, video_asm_gap, *cv_references, train_on_video);
       report["cv_closed_reference"] = cv_references->first;
       report["cv_open_reference"] = cv_references->second;
       write_report(report, t->report);
       std::printf("train-eyes: closed vs narrow auc %.3f\n", report["cv_closed_vs_narrow_auc"].get<double>());
+      if (report.contains("video"))
+        std::printf(
+            "train-eyes: video (%s): closed vs open auc %.3f, closed vs narrow %.3f; read closed: closed "
+            "%.2f "
+            "narrow %.2f open %.2f (ASM lid points: %.3f / %.3f)\n",
+            train_on_video ? "trained on the other folds" : "test only",
+            report["video"]["closed_vs_open_auc"].get<double>(),
+            report["video"]["closed_vs_narrow_auc"].get<double>(),
+            report["video"]["closed_read_closed_rate"].get<double>(),
+            report["video"]["narrow_read_closed_rate"].get<double>(),
+            report["video"]["open_read_closed_rate"].get<double>(),
+            report["video"]["asm_closed_vs_open_auc"].get<double>(),
+            report["video"]["asm_closed_vs_narrow_auc"].get<double>());
       std::printf(
           "train-eyes: %d-fold cv over %zu eyes: mae %.4f r %.3f closed_auc %.3f; closed (gap < 0.05) "
           "read closed %d/%d; open (> 0.2) read closed %d/%d\n",
@@ -292,7 +401,8 @@ void add_eyes_commands(CLI::App& app) {
           report["cv_closed_auc"].get<double>(), closed_found, closed, open_false, open);
     }
     if (t->output.empty()) return;
-    const std::vector<EyeSample> samples = samples_of([](std::size_t) { return true; });
+    const std::vector<EyeSample> samples =
+        samples_of([](std::size_t) { return true; }, [](const VideoEye&) { return true; });
     EyeOpennessModel model = EyeOpennessModel::train(samples, t->train);
     model.set_mean_shape(mean_shape);
     if (cv_references) model.set_references(cv_references->first, cv_references->second);
@@ -399,6 +509,90 @@ void add_eyes_commands(CLI::App& app) {
                   report["min_of_both"]["correlation"].get<double>(),
                   report["min_of_both"]["closed_auc"].get<double>());
     std::printf("\n");
+  });
+
+  struct VideoArgs {
+    std::vector<std::string> labels;
+    std::string model, data, report;
+  };
+  auto v = std::make_shared<VideoArgs>();
+  CLI::App* veval = app.add_subcommand(
+      "eval-eyes-video",
+      "Measure eye closure on hand-labelled video frames (closed, narrow, open): the eye model, the "
+      "calibrated eye templates, their fusions and the ASM's lid points");
+  veval->add_option("labels", v->labels, "eye-state labels files (tracking/data/*-eye-states.csv)")
+      ->required();
+  veval->add_option("--model", v->model, "eye model (default: the committed tracking/models/eyes.tfeye)");
+  veval->add_option("--data", v->data, "data folder of the clips (default: $TOONFACE_DATA, ../shared/data)");
+  veval->add_option("--report", v->report, "JSON report to write")->required();
+  veval->callback([v] {
+    const auto start = std::chrono::steady_clock::now();
+    const EyeOpennessModel model =
+        EyeOpennessModel::load(v->model.empty() ? default_eye_model_path() : v->model);
+    // Per eye: its state and each measure's closure relative to the clip's first open frame (0 = as open
+    // as then, 1 = closed).
+    std::vector<EyeState> state;
+    std::map<std::string, std::vector<double>> closure;
+    for (const std::string& labels : v->labels) {
+      const std::vector<VideoEye> eyes = read_video_eyes(labels, v->data);
+      const auto first_open =
+          std::find_if(eyes.begin(), eyes.end(), [](const VideoEye& x) { return !x.labelled; });
+      if (first_open == eyes.end())
+        throw std::runtime_error("eye labels '" + labels + "': no open frame to calibrate on");
+      EyeTemplates templates;
+      templates.calibrate(first_open->grey, first_open->placement);
+      const EyeOpenness model_open =
+          model.measure(first_open->grey, first_open->placement, EyePlacement::own);
+      for (const VideoEye& eye : eyes) {
+        const EyeOpenness m = model.measure(eye.grey, eye.placement, EyePlacement::own);
+        const EyeOpenness similar = templates.measure(eye.grey, eye.placement);
+        for (bool left : {false, true}) {
+          const double open = left ? model_open.left : model_open.right;
+          const double cm = std::clamp(1.0 - (left ? m.left : m.right) / std::max(open, 0.25), 0.0, 1.0);
+          const double ct = std::clamp(1.0 - (left ? similar.left : similar.right), 0.0, 1.0);
+          const double open_ear = lid_gap_ratio(first_open->placement, left);
+          const double ca =
+              std::clamp(1.0 - lid_gap_ratio(eye.placement, left) / std::max(open_ear, 1e-3), 0.0, 1.0);
+          state.push_back(eye.state);
+          closure["model"].push_back(cm);
+          closure["templates"].push_back(ct);
+          closure["mean_model_templates"].push_back(0.5 * (cm + ct));
+          closure["max_model_templates"].push_back(std::max(cm, ct));
+          closure["asm_lid_points"].push_back(ca);
+        }
+      }
+    }
+    nlohmann::json report = {{"labels", v->labels}, {"eyes", state.size()}};
+    for (EyeState s : {EyeState::closed, EyeState::narrow, EyeState::open})
+      report[std::string(eye_state_name(s)) + "_eyes"] = std::count(state.begin(), state.end(), s);
+    std::printf("eval-eyes-video: %zu eyes\n", state.size());
+    for (const auto& [name, c] : closure) {
+      // closed_auc() wants closed eyes to score lower: score by openness = -closure.
+      std::vector<double> closed, narrow, open;
+      for (std::size_t i = 0; i < c.size(); ++i)
+        (state[i] == EyeState::closed   ? closed
+         : state[i] == EyeState::narrow ? narrow
+                                        : open)
+            .push_back(-c[i]);
+      auto mean = [](const std::vector<double>& x) {
+        double sum = 0;
+        for (double y : x) sum -= y;
+        return x.empty() ? 0.0 : sum / static_cast<double>(x.size());
+      };
+      report[name] = {{"closed_vs_open_auc", closed_auc(closed, open)},
+                      {"closed_vs_narrow_auc", closed_auc(closed, narrow)},
+                      {"narrow_vs_open_auc", closed_auc(narrow, open)},
+                      {"mean_closure_closed", mean(closed)},
+                      {"mean_closure_narrow", mean(narrow)},
+                      {"mean_closure_open", mean(open)}};
+      std::printf(
+          "  %-22s closed vs open %.3f, closed vs narrow %.3f; mean closure closed %.2f narrow %.2f open "
+          "%.2f\n",
+          name.c_str(), report[name]["closed_vs_open_auc"].get<double>(),
+          report[name]["closed_vs_narrow_auc"].get<double>(), mean(closed), mean(narrow), mean(open));
+    }
+    report["seconds_total"] = seconds_since(start);
+    write_report(report, v->report);
   });
 }
 

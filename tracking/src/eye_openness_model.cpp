@@ -261,6 +261,32 @@ cv::Mat narrow_eye(const cv::Mat& image, const Landmarks& u, bool left_eye, doub
   return out;
 }
 
+namespace {
+
+// The patches of one eye of \p picture placed at \p u: as it is and with `jitters` copies whose corners
+// are moved by `sd` pixels, each (mirrored) also flipped, all labelled \p gap.
+void add_patches(std::vector<EyeSample>& out, const cv::Mat& picture, double gap, const Landmarks& placed,
+                 bool left, int jitters, float sd, bool mirrored, std::normal_distribution<float>& noise,
+                 std::mt19937& rng) {
+  const int o = left ? 42 : 36;
+  for (int j = 0; j <= jitters; ++j) {
+    Landmarks u = placed;
+    if (j > 0)
+      for (int k : {o, o + 3}) u.row(k) += Eigen::RowVector2f(noise(rng), noise(rng)) * sd;
+    EyeSample s{canonical_eye_patch(picture, u, left), gap};
+    if (mirrored) {
+      // The mirror image of a face turns this eye into the other eye: vertically the same, flipped left
+      // to right, then into the canonical orientation again: the patch flipped.
+      EyeSample m{cv::Mat(), gap};
+      cv::flip(s.patch, m.patch, 1);
+      out.push_back(std::move(m));
+    }
+    out.push_back(std::move(s));
+  }
+}
+
+}  // namespace
+
 std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
                                    const EyeSampleOptions& options, std::mt19937& rng) {
   std::vector<EyeSample> out;
@@ -268,7 +294,7 @@ std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
   for (bool left : {false, true}) {
     const int o = left ? 42 : 36;
     const double gap = lid_gap_ratio(truth, left);
-    const float width = (truth.row(o + 3) - truth.row(o)).norm();
+    const float sd = static_cast<float>(options.jitter_sd) * (truth.row(o + 3) - truth.row(o)).norm();
     // The eye as it is, and (synthetic_closed) painted closed.
     std::vector<std::pair<cv::Mat, double>> versions = {{image, gap}};
     if (options.synthetic_closed && gap > 0.2) versions.emplace_back(close_eye(image, truth, left), 0.0);
@@ -280,23 +306,22 @@ std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
     for (std::size_t v = 0; v < versions.size(); ++v)
       for (int placed = 0; placed < (options.mean_shape ? 2 : 1); ++placed)
         // The painted copies without jitters: a fifth of the patches, not half.
-        for (int j = 0; j <= (v == 0 ? options.jitters : 0); ++j) {
-          const auto& [picture, label] = versions[v];
-          Landmarks u = placed ? face_placed_eyes(*options.mean_shape, truth) : truth;
-          if (j > 0) {
-            const auto sd = static_cast<float>(options.jitter_sd) * width;
-            for (int k : {o, o + 3}) u.row(k) += Eigen::RowVector2f(noise(rng), noise(rng)) * sd;
-          }
-          EyeSample s{canonical_eye_patch(picture, u, left), label};
-          if (options.mirrored) {
-            // The mirror image of a face turns this eye into the other eye: vertically the same,
-            // flipped left to right, then into the canonical orientation again: the patch flipped.
-            EyeSample m{cv::Mat(), label};
-            cv::flip(s.patch, m.patch, 1);
-            out.push_back(std::move(m));
-          }
-          out.push_back(std::move(s));
-        }
+        add_patches(out, versions[v].first, versions[v].second,
+                    placed ? face_placed_eyes(*options.mean_shape, truth) : truth, left,
+                    v == 0 ? options.jitters : 0, sd, options.mirrored, noise, rng);
+  }
+  return out;
+}
+
+std::vector<EyeSample> eye_samples_at(const cv::Mat& image, const Landmarks& placement, double right_gap,
+                                      double left_gap, const EyeSampleOptions& options, std::mt19937& rng) {
+  std::vector<EyeSample> out;
+  std::normal_distribution<float> noise(0.f, 1.f);
+  for (bool left : {false, true}) {
+    const int o = left ? 42 : 36;
+    const float sd = static_cast<float>(options.jitter_sd) * (placement.row(o + 3) - placement.row(o)).norm();
+    add_patches(out, image, left ? left_gap : right_gap, placement, left, options.jitters, sd,
+                options.mirrored, noise, rng);
   }
   return out;
 }

@@ -98,6 +98,13 @@ Landmarks face_placed_eyes(const Landmarks& mean_shape, const Landmarks& landmar
 std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
                                    const EyeSampleOptions& options, std::mt19937& rng);
 
+/// \brief The examples of both eyes of a video frame: each eye's patch at \p placement (a tracker's
+/// points), its jittered copies and (options.mirrored) their mirror images, labelled with the given gap
+/// ratios (from hand-made eye states, see eye_state_labels.h). No synthetic copies, no face placement:
+/// a tracker's lid points are not exact enough to paint with. \throw std::invalid_argument as eye_patch().
+std::vector<EyeSample> eye_samples_at(const cv::Mat& image, const Landmarks& placement, double right_gap,
+                                      double left_gap, const EyeSampleOptions& options, std::mt19937& rng);
+
 /// \brief Predicts how open an eye is from its patch.
 ///
 /// Represents: a linear map from eye_descriptor() to the lid gap ratio, with the descriptor's
