@@ -12,7 +12,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const EyeOpennessModel model = EyeOpennessModel::load(path);
     if (!(model.open_reference() > model.closed_reference())) __builtin_trap();
     const cv::Mat patch(32, 48, CV_8U, cv::Scalar(128));
-    if (!std::isfinite(model.predict_gap(patch))) __builtin_trap();
+    if (!std::isfinite(model.predict(patch))) __builtin_trap();
   });
   return 0;
 }

@@ -110,6 +110,12 @@ TEST(TrackingCommands, EyeModelCommandsOnBadInput) {
                "cannot open video");
   expect_error(run("train-eyes " + faces + " -o " + dir + "/m.tfeye --video-labels " + dir + "/bad.csv"),
                "state 'blinking'");
+  expect_error(run("train-eyes " + faces + " -o " + dir + "/m.tfeye --target upper-lid --video-labels " +
+                   dir + "/gone.csv"),
+               "add --video-test-only");
+  const CommandResult bad_target = run("train-eyes " + faces + " -o " + dir + "/m.tfeye --target sideways");
+  EXPECT_NE(bad_target.code, 0);
+  EXPECT_NE(bad_target.output.find("--target"), std::string::npos) << bad_target.output;
 }
 
 TEST(TrackingCommands, EvalEyesVideoOnLabelledFrames) {

@@ -123,7 +123,7 @@ TEST(EyeOpennessModel, LearnsTheLidGapOfDrawnEyes) {
     std::vector<double> truth, predicted;
     for (const EyeSample& s : test) {
       truth.push_back(s.gap);
-      predicted.push_back(model.predict_gap(s.patch));
+      predicted.push_back(model.predict(s.patch));
     }
     EXPECT_GT(correlation(truth, predicted), 0.8) << "hidden " << hidden;
     EXPECT_LT(model.closed_reference(), model.open_reference() - 0.1) << "hidden " << hidden;
@@ -148,11 +148,58 @@ TEST(EyeOpennessModel, SavesAndLoadsTheSameModel) {
   model.save(dir + "/m.tfeye");
   const EyeOpennessModel loaded = EyeOpennessModel::load(dir + "/m.tfeye");
   for (int i = 0; i < 5; ++i)
-    EXPECT_NEAR(loaded.predict_gap(train[static_cast<std::size_t>(i)].patch),
-                model.predict_gap(train[static_cast<std::size_t>(i)].patch), 1e-5);
+    EXPECT_NEAR(loaded.predict(train[static_cast<std::size_t>(i)].patch),
+                model.predict(train[static_cast<std::size_t>(i)].patch), 1e-5);
   EXPECT_NEAR(loaded.closed_reference(), model.closed_reference(), 1e-6);
   EXPECT_NEAR(loaded.open_reference(), model.open_reference(), 1e-6);
   EXPECT_THROW(model.save(dir + "/no/such/folder/m.tfeye"), std::runtime_error);
+}
+
+TEST(EyeOpennessModel, UpperLidTargetTrainsSavesAndLoads) {
+  std::mt19937 rng(9);
+  // The drawn eye's lids are symmetric about the corners' line: the upper lid is half the gap above it.
+  const DrawnEye d = drawn_eye(0.3, rng);
+  EXPECT_NEAR(upper_lid_height(d.landmarks, false), 0.15, 0.01);
+  Landmarks closed = d.landmarks;
+  closed.row(37).y() = closed.row(38).y() = closed(36, 1) + 2.f;  // the lid line below the corners
+  EXPECT_LT(upper_lid_height(closed, false), 0.0);
+  std::vector<EyeSample> train = drawn_samples(300, rng);
+  for (EyeSample& s : train) s.upper_lid = 0.5 * s.gap;
+  EyeTrainOptions options;
+  options.target = EyeTarget::upper_lid;
+  const EyeOpennessModel model = EyeOpennessModel::train(train, options);
+  EXPECT_EQ(model.target(), EyeTarget::upper_lid);
+  std::vector<double> truth, predicted;
+  for (const EyeSample& s : drawn_samples(60, rng)) {
+    truth.push_back(0.5 * s.gap);
+    predicted.push_back(model.predict(s.patch));
+  }
+  EXPECT_GT(correlation(truth, predicted), 0.8);
+  const std::string dir = test::scratch_dir("eye_model_upper");
+  model.save(dir + "/m.tfeye");
+  const EyeOpennessModel loaded = EyeOpennessModel::load(dir + "/m.tfeye");
+  EXPECT_EQ(loaded.target(), EyeTarget::upper_lid);
+  EXPECT_NEAR(loaded.predict(train[0].patch), model.predict(train[0].patch), 1e-5);
+  // A lid-gap model is still written as version 2, which reads as a lid-gap model.
+  EyeOpennessModel::train(train).save(dir + "/g.tfeye");
+  std::ifstream g(dir + "/g.tfeye");
+  std::string header;
+  std::getline(g, header);
+  EXPECT_EQ(header, "toonface-eye-openness 2");
+  EXPECT_EQ(EyeOpennessModel::load(dir + "/g.tfeye").target(), EyeTarget::lid_gap);
+  // Samples without upper lid heights (video frames) cannot train an upper-lid model.
+  train[3].upper_lid = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(EyeOpennessModel::train(train, options), std::invalid_argument);
+  // A bad target line is a corrupt file.
+  std::ifstream in(dir + "/m.tfeye");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("target upper_lid"), 16, "target sideways!");
+  try {
+    EyeOpennessModel::load(write_file(dir, "bad.tfeye", text));
+    ADD_FAILURE() << "a bad target loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("corrupt (target)"), std::string::npos) << e.what();
+  }
 }
 
 TEST(EyeOpennessModel, BadModelFilesAreClearErrors) {

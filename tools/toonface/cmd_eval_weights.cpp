@@ -319,7 +319,7 @@ void add_eval_weights_command(CLI::App& app) {
     auto openness_of = [&eye_model, placement](const cv::Mat& image, const Landmarks& u,
                                                const EyeTemplates& t) {
       const EyeOpenness similar = t.measure(image, u), learned = eye_model.measure(image, u, placement);
-      const EyeOpenness gap = eye_model.measure_gap(image, u, placement);
+      const EyeOpenness gap = eye_model.measure_raw(image, u, placement);
       return nlohmann::json{{"dark_run_left", eye_openness(image, u, true)},
                             {"dark_run_right", eye_openness(image, u, false)},
                             {"template_left", similar.left},

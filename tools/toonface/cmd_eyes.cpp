@@ -67,10 +67,10 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
 }
 
-/// The cross-validation's figures on the labelled video eyes: how the model's predicted gaps (and the
+/// The cross-validation's figures on the labelled video eyes: how the model's raw predictions (and the
 /// ASM's own lid gaps) part closed eyes from open and from narrow ones. \p references: the closed and
-/// open reference gaps (openness 0 and 1; "read closed" is openness < 0.25, as for the photos).
-nlohmann::json video_report(const std::vector<EyeState>& state, const std::vector<double>& gap,
+/// open references (openness 0 and 1; "read closed" is openness < 0.25, as for the photos).
+nlohmann::json video_report(const std::vector<EyeState>& state, const std::vector<double>& raw,
                             const std::vector<double>& asm_gap, std::pair<double, double> references,
                             bool trained_on) {
   auto of = [&state](const std::vector<double>& v, EyeState s) {
@@ -90,17 +90,17 @@ nlohmann::json video_report(const std::vector<EyeState>& state, const std::vecto
     for (double x : v) sum += x;
     return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
   };
-  const auto closed = of(gap, EyeState::closed), narrow = of(gap, EyeState::narrow),
-             open = of(gap, EyeState::open);
+  const auto closed = of(raw, EyeState::closed), narrow = of(raw, EyeState::narrow),
+             open = of(raw, EyeState::open);
   const auto asm_closed = of(asm_gap, EyeState::closed), asm_narrow = of(asm_gap, EyeState::narrow),
              asm_open = of(asm_gap, EyeState::open);
   return {{"trained_on", trained_on},
           {"closed_eyes", closed.size()},
           {"narrow_eyes", narrow.size()},
           {"open_eyes", open.size()},
-          {"mean_gap_closed", mean(closed)},
-          {"mean_gap_narrow", mean(narrow)},
-          {"mean_gap_open", mean(open)},
+          {"mean_prediction_closed", mean(closed)},
+          {"mean_prediction_narrow", mean(narrow)},
+          {"mean_prediction_open", mean(open)},
           {"closed_vs_open_auc", closed_auc(closed, open)},
           {"closed_vs_narrow_auc", closed_auc(closed, narrow)},
           {"closed_read_closed_rate", rate(closed)},
@@ -123,6 +123,7 @@ void add_eyes_commands(CLI::App& app) {
     bool no_face_placement = false;
     std::string closed_examples;
     std::string placement = "both";
+    std::string target = "lid-gap";
     std::vector<std::string> video_labels;
     std::string data;
     bool video_test_only = false, video_without_narrow = false;
@@ -183,6 +184,12 @@ void add_eyes_commands(CLI::App& app) {
                     "model too and the cross-validation tests on them, one stretch of the clip per fold");
   train->add_flag("--video-test-only", t->video_test_only,
                   "use the labelled video frames only to test the cross-validation, not to train");
+  train
+      ->add_option(
+          "--target", t->target,
+          "what the model predicts: lid-gap (the lids' distance) or upper-lid (the upper lid's height "
+          "above the eye corners; video frames then only test)")
+      ->check(CLI::IsMember({"lid-gap", "upper-lid"}));
   train->add_flag("--video-without-narrow", t->video_without_narrow,
                   "train on the labelled closed and open video frames only (a narrow frame's gap is dlib's, "
                   "bounded: a guess); the cross-validation still tests on all");
@@ -190,9 +197,13 @@ void add_eyes_commands(CLI::App& app) {
                     "data folder the labels' clips are in (default: $TOONFACE_DATA, ../shared/data)");
   train->callback([t] {
     const auto start = std::chrono::steady_clock::now();
+    t->train.target = t->target == "upper-lid" ? EyeTarget::upper_lid : EyeTarget::lid_gap;
     if (t->cv_folds > 0 && t->report.empty()) throw std::invalid_argument("--cv-folds needs --report");
     if (t->cv_folds == 0 && t->output.empty())
       throw std::invalid_argument("train-eyes needs -o MODEL or --cv-folds");
+    if (!t->video_labels.empty() && !t->video_test_only && t->train.target == EyeTarget::upper_lid)
+      throw std::invalid_argument(
+          "train-eyes: video frames have no upper-lid heights; add --video-test-only");
     for (const std::string& labels : t->video_labels)
       read_eye_state_labels(labels);  // fail before the slow part
     const std::vector<FaceFile> files = training_faces(t->dirs, t->without_validation);
@@ -273,9 +284,9 @@ void add_eyes_commands(CLI::App& app) {
       // Per eye of each fold: the annotated gap and the openness the fold's model sees at corners moved
       // as a tracker would place them.
       std::vector<double> truth, gap, openness, raw_gap;
-      // Per eye of the video frames: state, the model's predicted gap, the ASM's lid gap.
+      // Per eye of the video frames: state, the model's raw prediction, the ASM's lid gap.
       std::vector<EyeState> video_state;
-      std::vector<double> video_gap, video_asm_gap;
+      std::vector<double> video_raw, video_asm_gap;
       for (int k = 0; k < t->cv_folds; ++k) {
         const auto fold = static_cast<std::size_t>(k), folds = static_cast<std::size_t>(t->cv_folds);
         EyeOpennessModel model =
@@ -285,10 +296,10 @@ void add_eyes_commands(CLI::App& app) {
         model.set_mean_shape(mean_shape);
         for (const VideoEye& v : video) {
           if (video_fold(v) != k) continue;
-          const EyeOpenness seen = model.measure_gap(v.grey, v.placement, EyePlacement::own);
+          const EyeOpenness seen = model.measure_raw(v.grey, v.placement, EyePlacement::own);
           for (bool left : {false, true}) {
             video_state.push_back(v.state);
-            video_gap.push_back(left ? seen.left : seen.right);
+            video_raw.push_back(left ? seen.left : seen.right);
             video_asm_gap.push_back(lid_gap_ratio(v.placement, left));
           }
         }
@@ -300,7 +311,7 @@ void add_eyes_commands(CLI::App& app) {
           for (int p = 0; p < kNumLandmarks; ++p)
             u.row(p) +=
                 Eigen::RowVector2f(noise(rng), noise(rng)) * static_cast<float>(t->test_jitter_sd) * width;
-          const EyeOpenness seen = model.measure_gap(faces[i].grey, u, placement);
+          const EyeOpenness seen = model.measure_raw(faces[i].grey, u, placement);
           const double closed = model.closed_reference(), span = model.open_reference() - closed;
           for (bool left : {false, true}) {
             truth.push_back(lid_gap_ratio(faces[i].truth, left));
@@ -376,16 +387,15 @@ void add_eyes_commands(CLI::App& app) {
       }
       report["cv_closed_vs_narrow_auc"] = closed_auc(closed_gaps, narrow_gaps);
       if (!video.empty())
-        report["video"] = video_report(video_state, video_gap, video_asm_gap, *cv_references, train_on_video);
+        report["video"] = video_report(video_state, video_raw, video_asm_gap, *cv_references, train_on_video);
       report["cv_closed_reference"] = cv_references->first;
       report["cv_open_reference"] = cv_references->second;
       write_report(report, t->report);
       std::printf("train-eyes: closed vs narrow auc %.3f\n", report["cv_closed_vs_narrow_auc"].get<double>());
       if (report.contains("video"))
         std::printf(
-            "train-eyes: video (%s): closed vs open auc %.3f, closed vs narrow %.3f; read closed: closed "
-            "%.2f "
-            "narrow %.2f open %.2f (ASM lid points: %.3f / %.3f)\n",
+            "train-eyes: video (%s): closed vs open auc %.3f, closed vs narrow %.3f; read closed: "
+            "closed %.2f narrow %.2f open %.2f (ASM lid points: %.3f / %.3f)\n",
             train_on_video ? "trained on the other folds" : "test only",
             report["video"]["closed_vs_open_auc"].get<double>(),
             report["video"]["closed_vs_narrow_auc"].get<double>(),
@@ -547,6 +557,7 @@ void add_eyes_commands(CLI::App& app) {
         const EyeOpenness m = model.measure(eye.grey, eye.placement, EyePlacement::own);
         const EyeOpenness similar = templates.measure(eye.grey, eye.placement);
         for (bool left : {false, true}) {
+          // As BlinkEstimator: closure relative to the calibration frame (not trusted below 0.25).
           const double open = left ? model_open.left : model_open.right;
           const double cm = std::clamp(1.0 - (left ? m.left : m.right) / std::max(open, 0.25), 0.0, 1.0);
           const double ct = std::clamp(1.0 - (left ? similar.left : similar.right), 0.0, 1.0);
@@ -586,8 +597,8 @@ void add_eyes_commands(CLI::App& app) {
                       {"mean_closure_narrow", mean(narrow)},
                       {"mean_closure_open", mean(open)}};
       std::printf(
-          "  %-22s closed vs open %.3f, closed vs narrow %.3f; mean closure closed %.2f narrow %.2f open "
-          "%.2f\n",
+          "  %-22s closed vs open %.3f, closed vs narrow %.3f; mean closure closed %.2f narrow %.2f "
+          "open %.2f\n",
           name.c_str(), report[name]["closed_vs_open_auc"].get<double>(),
           report[name]["closed_vs_narrow_auc"].get<double>(), mean(closed), mean(narrow), mean(open));
     }

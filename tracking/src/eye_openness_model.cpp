@@ -21,7 +21,7 @@ constexpr int kEyePx = 32;                                 // eye width in patch
 constexpr int kPatchW = kEyePx * 3 / 2, kPatchH = kEyePx;  // 48 x 32, as eye_patch()
 constexpr int kThumbW = 12, kThumbH = 8;
 constexpr const char* kHeader = "toonface-eye-openness";
-constexpr int kVersion = 2;  // 2: our own HOG (version 1 used OpenCV's)
+constexpr int kVersion = 3;  // 2: our own HOG (version 1 used OpenCV's); 3: the target line
 
 // HOG values for a cell size: blocks of 2 x 2 cells moved by one cell, 9 bins.
 constexpr int hog_size(int cell) { return (kPatchW / cell - 1) * (kPatchH / cell - 1) * 4 * 9; }
@@ -86,6 +86,24 @@ double median(std::vector<double> v) {
 double lid_gap_ratio(const Landmarks& u, bool left_eye) {
   return eye_aspect_ratio(PixelLandmarks(u.cast<double>()), left_eye);
 }
+
+namespace {
+
+// Mean signed distances of the upper lid points above and the lower lid points below the corners' line,
+// over the eye width.
+std::pair<double, double> lid_heights(const Landmarks& u, bool left_eye) {
+  const int o = left_eye ? 42 : 36;
+  const Eigen::Vector2d a = u.row(o).cast<double>().transpose(), b = u.row(o + 3).cast<double>().transpose();
+  const double width = (b - a).norm();
+  if (!(width > 0)) return {0.0, 0.0};
+  const Eigen::Vector2d e = (b - a) / width, down(-e.y(), e.x());
+  auto below = [&](int k) { return (u.row(k).cast<double>().transpose() - a).dot(down) / width; };
+  return {-0.5 * (below(o + 1) + below(o + 2)), 0.5 * (below(o + 5) + below(o + 4))};
+}
+
+}  // namespace
+
+double upper_lid_height(const Landmarks& u, bool left_eye) { return lid_heights(u, left_eye).first; }
 
 cv::Mat canonical_eye_patch(const cv::Mat& image, const Landmarks& landmarks, bool left_eye) {
   cv::Mat patch = eye_patch(image, landmarks, left_eye, kEyePx);
@@ -263,21 +281,21 @@ cv::Mat narrow_eye(const cv::Mat& image, const Landmarks& u, bool left_eye, doub
 
 namespace {
 
-// The patches of one eye of \p picture placed at \p u: as it is and with `jitters` copies whose corners
-// are moved by `sd` pixels, each (mirrored) also flipped, all labelled \p gap.
-void add_patches(std::vector<EyeSample>& out, const cv::Mat& picture, double gap, const Landmarks& placed,
-                 bool left, int jitters, float sd, bool mirrored, std::normal_distribution<float>& noise,
-                 std::mt19937& rng) {
+// The patches of one eye of \p picture placed at \p placed: as it is and with `jitters` copies whose
+// corners are moved by `sd` pixels, each (mirrored) also flipped, all labelled \p gap and \p upper_lid.
+void add_patches(std::vector<EyeSample>& out, const cv::Mat& picture, double gap, double upper_lid,
+                 const Landmarks& placed, bool left, int jitters, float sd, bool mirrored,
+                 std::normal_distribution<float>& noise, std::mt19937& rng) {
   const int o = left ? 42 : 36;
   for (int j = 0; j <= jitters; ++j) {
     Landmarks u = placed;
     if (j > 0)
       for (int k : {o, o + 3}) u.row(k) += Eigen::RowVector2f(noise(rng), noise(rng)) * sd;
-    EyeSample s{canonical_eye_patch(picture, u, left), gap};
+    EyeSample s{canonical_eye_patch(picture, u, left), gap, upper_lid};
     if (mirrored) {
       // The mirror image of a face turns this eye into the other eye: vertically the same, flipped left
       // to right, then into the canonical orientation again: the patch flipped.
-      EyeSample m{cv::Mat(), gap};
+      EyeSample m{cv::Mat(), gap, upper_lid};
       cv::flip(s.patch, m.patch, 1);
       out.push_back(std::move(m));
     }
@@ -294,19 +312,26 @@ std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
   for (bool left : {false, true}) {
     const int o = left ? 42 : 36;
     const double gap = lid_gap_ratio(truth, left);
+    const auto [up, low] = lid_heights(truth, left);
     const float sd = static_cast<float>(options.jitter_sd) * (truth.row(o + 3) - truth.row(o)).norm();
-    // The eye as it is, and (synthetic_closed) painted closed.
-    std::vector<std::pair<cv::Mat, double>> versions = {{image, gap}};
-    if (options.synthetic_closed && gap > 0.2) versions.emplace_back(close_eye(image, truth, left), 0.0);
+    // The eye as it is, and (synthetic_closed) painted closed, the lash line 70% of the way down.
+    struct Version {
+      cv::Mat picture;
+      double gap, upper_lid;
+    };
+    std::vector<Version> versions = {{image, gap, up}};
+    if (options.synthetic_closed && gap > 0.2)
+      versions.push_back({close_eye(image, truth, left), 0.0, 0.3 * up - 0.7 * low});
     if (options.synthetic_narrow && gap > 0.25) {
-      // A squint: the lids closed in to 25-60% of the opening, the middle of the eye still seen.
+      // A squint: the lids closed in to 25-60% of the opening around its middle, which is still seen.
       const double factor = std::uniform_real_distribution<double>(0.25, 0.6)(rng);
-      versions.emplace_back(narrow_eye(image, truth, left, factor), factor * gap);
+      versions.push_back({narrow_eye(image, truth, left, factor), factor * gap,
+                          0.5 * (up - low) + factor * 0.5 * (up + low)});
     }
     for (std::size_t v = 0; v < versions.size(); ++v)
       for (int placed = 0; placed < (options.mean_shape ? 2 : 1); ++placed)
         // The painted copies without jitters: a fifth of the patches, not half.
-        add_patches(out, versions[v].first, versions[v].second,
+        add_patches(out, versions[v].picture, versions[v].gap, versions[v].upper_lid,
                     placed ? face_placed_eyes(*options.mean_shape, truth) : truth, left,
                     v == 0 ? options.jitters : 0, sd, options.mirrored, noise, rng);
   }
@@ -320,8 +345,8 @@ std::vector<EyeSample> eye_samples_at(const cv::Mat& image, const Landmarks& pla
   for (bool left : {false, true}) {
     const int o = left ? 42 : 36;
     const float sd = static_cast<float>(options.jitter_sd) * (placement.row(o + 3) - placement.row(o)).norm();
-    add_patches(out, image, left ? left_gap : right_gap, placement, left, options.jitters, sd,
-                options.mirrored, noise, rng);
+    add_patches(out, image, left ? left_gap : right_gap, std::numeric_limits<double>::quiet_NaN(), placement,
+                left, options.jitters, sd, options.mirrored, noise, rng);
   }
   return out;
 }
@@ -405,12 +430,16 @@ EyeOpennessModel EyeOpennessModel::train(const std::vector<EyeSample>& samples,
   const auto n = static_cast<Eigen::Index>(samples.size());
   EyeOpennessModel m;
   m.cell_ = options.cell;
+  m.target_ = options.target;
   Eigen::MatrixXf x(descriptor_size(options.cell == 4 ? 4 : 8), n);
   Eigen::VectorXf y(n), w(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const EyeSample& s = samples[static_cast<std::size_t>(i)];
     x.col(i) = eye_descriptor(s.patch, options.cell);
-    y[i] = static_cast<float>(s.gap);
+    const double target = options.target == EyeTarget::upper_lid ? s.upper_lid : s.gap;
+    if (!std::isfinite(target))
+      throw std::invalid_argument("eye model: a sample has no upper lid height (video frames have none)");
+    y[i] = static_cast<float>(target);
     w[i] = s.gap < 0.1 ? static_cast<float>(options.closed_weight) : 1.f;
   }
   const float total = w.sum();
@@ -436,8 +465,8 @@ EyeOpennessModel EyeOpennessModel::train(const std::vector<EyeSample>& samples,
     throw std::runtime_error("eye model: training diverged (non-finite weights)");
   std::vector<double> closed, open;
   for (const EyeSample& s : samples) {
-    if (s.gap < 0.05) closed.push_back(m.predict_gap(s.patch));
-    if (s.gap > 0.25) open.push_back(m.predict_gap(s.patch));
+    if (s.gap < 0.05) closed.push_back(m.predict(s.patch));
+    if (s.gap > 0.25) open.push_back(m.predict(s.patch));
   }
   if (closed.empty() || open.empty())
     throw std::invalid_argument(
@@ -456,7 +485,7 @@ void EyeOpennessModel::set_references(double closed, double open) {
   open_ = static_cast<float>(open);
 }
 
-double EyeOpennessModel::predict_gap(const cv::Mat& patch) const {
+double EyeOpennessModel::predict(const cv::Mat& patch) const {
   const Eigen::VectorXf d = eye_descriptor(patch, cell_);
   const Eigen::VectorXf z = inv_scale_.cwiseProduct(d - mean_);
   const double g = hidden_weights_.size() == 0
@@ -467,7 +496,7 @@ double EyeOpennessModel::predict_gap(const cv::Mat& patch) const {
 
 EyeOpenness EyeOpennessModel::measure(const cv::Mat& image, const Landmarks& landmarks,
                                       EyePlacement placement) const {
-  const EyeOpenness gap = measure_gap(image, landmarks, placement);
+  const EyeOpenness gap = measure_raw(image, landmarks, placement);
   return {openness(gap.left), openness(gap.right)};
 }
 
@@ -475,7 +504,7 @@ double EyeOpennessModel::openness(double gap) const {
   return std::max(0.0, (gap - closed_) / static_cast<double>(open_ - closed_));
 }
 
-EyeOpenness EyeOpennessModel::measure_gap(const cv::Mat& image, const Landmarks& landmarks,
+EyeOpenness EyeOpennessModel::measure_raw(const cv::Mat& image, const Landmarks& landmarks,
                                           EyePlacement placement) const {
   if (image.empty()) throw std::invalid_argument("eye openness: empty image");
   if (!landmarks.middleRows(17, 31).allFinite())
@@ -503,9 +532,8 @@ EyeOpenness EyeOpennessModel::measure_gap(const cv::Mat& image, const Landmarks&
   const Landmarks placed = placement == EyePlacement::own ? local : face_placed_eyes(mean_shape_, local);
   auto gap = [&](bool left) {
     const double g =
-        predict_gap(canonical_eye_patch(grey, placement == EyePlacement::face ? placed : local, left));
-    return placement == EyePlacement::both ? 0.5 * (g + predict_gap(canonical_eye_patch(grey, placed, left)))
-                                           : g;
+        predict(canonical_eye_patch(grey, placement == EyePlacement::face ? placed : local, left));
+    return placement == EyePlacement::both ? 0.5 * (g + predict(canonical_eye_patch(grey, placed, left))) : g;
   };
   return {gap(true), gap(false)};
 }
@@ -513,7 +541,12 @@ EyeOpenness EyeOpennessModel::measure_gap(const cv::Mat& image, const Landmarks&
 void EyeOpennessModel::save(const std::string& path) const {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write eye model '" + path + "'");
-  out << kHeader << ' ' << kVersion << '\n' << "cell " << cell_ << "\ndescriptor " << mean_.size() << '\n';
+  // A lid-gap model is written as version 2 (no target line), so that it reads as before and re-trains to
+  // the same bytes.
+  const bool says_target = target_ != EyeTarget::lid_gap;
+  out << kHeader << ' ' << (says_target ? kVersion : 2) << '\n'
+      << "cell " << cell_ << "\ndescriptor " << mean_.size() << '\n';
+  if (says_target) out << "target upper_lid\n";
   out.precision(9);
   out << "bias " << bias_ << "\nclosed " << closed_ << "\nopen " << open_ << '\n';
   auto row = [&out](const char* name, const Eigen::VectorXf& v) {
@@ -548,7 +581,7 @@ EyeOpennessModel EyeOpennessModel::load(const std::string& path) {
   int version = 0;
   if (!(in >> header) || header != kHeader)
     throw std::runtime_error("'" + path + "' is not a toonface eye model (bad header)");
-  if (!(in >> version) || version != kVersion) throw bad("unsupported version");
+  if (!(in >> version) || version < 2 || version > kVersion) throw bad("unsupported version");
   auto key = [&](const char* name) {
     std::string k;
     if (!(in >> k) || k != name) throw bad(std::string("expected '") + name + "'");
@@ -564,6 +597,15 @@ EyeOpennessModel EyeOpennessModel::load(const std::string& path) {
   key("descriptor");
   int size = 0;
   if (!(in >> size) || size != descriptor_size(m.cell_)) throw bad("descriptor size");
+  if (version >= 3) {
+    key("target");
+    std::string target;
+    in >> target;
+    if (target == "upper_lid")
+      m.target_ = EyeTarget::upper_lid;
+    else if (target != "lid_gap")
+      throw bad("target");
+  }
   key("bias");
   m.bias_ = number();
   key("closed");

@@ -1,13 +1,13 @@
 #pragma once
 /// \file eye_openness_model.h
 /// \brief A learned eye-openness measure: from the image patch around one eye (placed by the tracker's
-/// eye corners only) to the lid gap over the eye width, the quantity the 300-W annotations give. The
-/// trackers' lid points follow the face shape model, which ties both eyes together and has seen few
-/// closed eyes, so they stay apart on a wink; the patch does not.
+/// eye corners only) to the lid gap over the eye width or the upper lid's height above the corners, both
+/// quantities the 300-W annotations give. The trackers' lid points follow the face shape model, which
+/// ties both eyes together and has seen few closed eyes, so they stay apart on a wink; the patch does not.
 ///
-/// The model is ridge regression on a HOG descriptor and a contrast-normalized thumbnail of the
-/// patch, trained by `toonface train-eyes` on 300-W photos (tracking/models/eyes.tfeye, see
-/// docs/notes-weights.md for its provenance).
+/// The model is a small network (or ridge regression) on a HOG descriptor and a contrast-normalized
+/// thumbnail of the patch, trained by `toonface train-eyes` on 300-W photos (tracking/models/eyes.tfeye,
+/// see docs/notes-weights.md for its provenance).
 
 #include "tracking/blink.h"
 #include "tracking/landmarks.h"
@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -35,11 +36,19 @@ cv::Mat canonical_eye_patch(const cv::Mat& image, const Landmarks& landmarks, bo
 /// \throw std::invalid_argument unless \p patch is 48 x 32, 8-bit, one channel, and cell is 4 or 8.
 Eigen::VectorXf eye_descriptor(const cv::Mat& patch, int cell = 8);
 
-/// One training example: a canonical patch and its annotated lid gap ratio.
+/// One training example: a canonical patch, its annotated lid gap ratio and upper lid height
+/// (upper_lid_height(); NaN where unknown, e.g. hand-labelled video frames).
 struct EyeSample {
   cv::Mat patch;
   double gap = 0.0;
+  double upper_lid = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// What the model regresses. The lid gap is what blinks are; the upper lid's height above the eye
+/// corners tells a closed eye from a narrow one better (300-W: a closed eye's lid line lies below the
+/// corners, -0.05 eye widths, a narrow eye's upper lid above them, +0.08 to +0.14; cross-validated
+/// closed-vs-narrow AUC 0.80 against 0.78 for the gap, docs/notes-weights.md).
+enum class EyeTarget { lid_gap, upper_lid };
 
 /// How EyeOpennessModel::train() fits.
 struct EyeTrainOptions {
@@ -52,6 +61,7 @@ struct EyeTrainOptions {
   double learning_rate = 1e-3;  ///< network training: Adam step size
   double weight_decay = 1e-4;   ///< network training: L2 penalty on the weights
   unsigned seed = 1;            ///< network training: initial weights and batch order
+  EyeTarget target = EyeTarget::lid_gap;  ///< what the model predicts
 };
 
 /// How training examples are drawn from an annotated face.
@@ -70,6 +80,10 @@ struct EyeSampleOptions {
   /// the eye but its middle is still seen. What a closed eye must be told from.
   bool synthetic_narrow = false;
 };
+
+/// \brief The upper lid's height above the eye corners' line (points 37, 38 or 43, 44), over the eye
+/// width: about 0.23 open, negative closed (the closed lids meet below the corners).
+double upper_lid_height(const Landmarks& landmarks, bool left_eye);
 
 /// \brief \p image (grey) with the eye of \p landmarks closed as eye_samples() paints it: only the
 /// neighbourhood of the eye changes. \throw std::invalid_argument for an empty or non-grey image.
@@ -107,9 +121,10 @@ std::vector<EyeSample> eye_samples_at(const cv::Mat& image, const Landmarks& pla
 
 /// \brief Predicts how open an eye is from its patch.
 ///
-/// Represents: a linear map from eye_descriptor() to the lid gap ratio, with the descriptor's
-/// per-value standardization, and the model's typical predictions for closed and for open annotated
-/// eyes (used to express openness on a 0 = closed, 1 = open scale). Ensures: finite predictions.
+/// Represents: a map (linear, or one hidden ReLU layer) from eye_descriptor() to its target (the lid gap
+/// ratio or the upper lid's height, EyeTarget), with the descriptor's per-value standardization, and the
+/// model's typical predictions for closed and for open annotated eyes (used to express openness on a
+/// 0 = closed, 1 = open scale). Ensures: finite predictions.
 class EyeOpennessModel {
  public:
   /// \brief Weighted ridge regression (or, with options.hidden > 0, a small network trained by Adam on
@@ -129,23 +144,26 @@ class EyeOpennessModel {
   /// \brief Writes the model as text. \throw std::runtime_error if the file cannot be written.
   void save(const std::string& path) const;
 
-  /// \brief The predicted lid gap ratio of a canonical patch. \throw as eye_descriptor().
-  double predict_gap(const cv::Mat& patch) const;
+  /// \brief The model's prediction for a canonical patch, in its target's units (target(): the lid gap
+  /// ratio or the upper lid's height). \throw as eye_descriptor().
+  double predict(const cv::Mat& patch) const;
   /// \brief Both eyes' openness on the model's scale: 0 at the closed reference, 1 at the open one
   /// (clamped at 0; an eye wider open than usual goes above 1). A colour image is converted around
   /// the eyes only; eyes outside a colour image read 1 (nothing says they are closed). \throw
   /// std::invalid_argument for an empty image, non-finite points 17-47, or as eye_patch().
   EyeOpenness measure(const cv::Mat& image, const Landmarks& landmarks,
                       EyePlacement placement = EyePlacement::both) const;
-  /// \brief Both eyes' predicted lid gap ratios (the model's own units, not clamped), as measure()
-  /// places and converts the patches. \throw as measure().
-  EyeOpenness measure_gap(const cv::Mat& image, const Landmarks& landmarks,
+  /// \brief Both eyes' raw predictions (the target's units, not clamped), as measure() places and
+  /// converts the patches. \throw as measure().
+  EyeOpenness measure_raw(const cv::Mat& image, const Landmarks& landmarks,
                           EyePlacement placement = EyePlacement::both) const;
-  /// \brief A predicted gap on the EyeOpenness scale: 0 at the closed reference, 1 at the open one,
+  /// \brief A raw prediction on the EyeOpenness scale: 0 at the closed reference, 1 at the open one,
   /// clamped at 0.
-  double openness(double gap) const;
+  double openness(double raw) const;
+  /// What the model predicts (a version-2 file: the lid gap).
+  EyeTarget target() const { return target_; }
 
-  /// \brief Sets the closed and open references (predicted gaps), e.g. from cross-validated predictions,
+  /// \brief Sets the closed and open references (raw predictions), e.g. from cross-validated predictions,
   /// which unlike the training samples' are not flattered by the fit. \throw std::invalid_argument
   /// unless open > closed.
   void set_references(double closed, double open);
@@ -157,6 +175,7 @@ class EyeOpennessModel {
                             const EyeTrainOptions& options, EyeOpennessModel& m);
 
   int cell_ = 8;
+  EyeTarget target_ = EyeTarget::lid_gap;
   Eigen::VectorXf mean_, inv_scale_;
   Eigen::MatrixXf hidden_weights_;  ///< hidden x descriptor (empty for the linear model)
   Eigen::VectorXf hidden_bias_;
