@@ -138,12 +138,13 @@ const std::vector<std::string>& jeeliz_names() {
 
 const std::vector<ArkitDrive>& jeeliz_from_arkit() {
   // ../shared/data/README.md's table; left/right are the character's own on both sides.
+  // ARKit's own names (arkit_names()): ARKit has one browInnerUp for both sides.
   static const std::vector<ArkitDrive> drives = {
-      {0, "mouthSmile_R", 1.0},  {1, "mouthSmile_L", 1.0},    {2, "browDown_L", 1.0},
-      {3, "browDown_R", 1.0},    {4, "browInnerUp_L", 0.5},   {4, "browOuterUp_L", 0.5},
-      {5, "browInnerUp_R", 0.5}, {5, "browOuterUp_R", 0.5},   {6, "jawOpen", 1.0},
-      {7, "mouthFunnel", 0.5},   {7, "mouthPucker", 0.5},     {8, "eyeBlink_R", 1.0},
-      {9, "eyeBlink_L", 1.0},    {10, "mouthUpperUp_L", 0.5}, {10, "mouthUpperUp_R", 0.5}};
+      {0, "mouthSmileRight", 1.0}, {1, "mouthSmileLeft", 1.0},    {2, "browDownLeft", 1.0},
+      {3, "browDownRight", 1.0},   {4, "browInnerUp", 0.5},       {4, "browOuterUpLeft", 0.5},
+      {5, "browInnerUp", 0.5},     {5, "browOuterUpRight", 0.5},  {6, "jawOpen", 1.0},
+      {7, "mouthFunnel", 0.5},     {7, "mouthPucker", 0.5},       {8, "eyeBlinkRight", 1.0},
+      {9, "eyeBlinkLeft", 1.0},    {10, "mouthUpperUpLeft", 0.5}, {10, "mouthUpperUpRight", 0.5}};
   return drives;
 }
 

@@ -1,6 +1,7 @@
 // load_jeeliz_set() puts each left/right shape on the side its name says (the character's own: +x is
 // its left). The jeeliz sets disagree for the brows: faceCustom11_v0's and the animals' morph_2
 // ("eyeBrowLeftDown") moves the -x brow, the boy's the +x brow.
+#include <avatar/arkit.h>
 #include <avatar/rig.h>
 
 #include <gtest/gtest.h>
@@ -71,3 +72,17 @@ TEST(JeelizSides, RealSetsMoveTheNamedSide) {
 }
 
 }  // namespace
+
+TEST(JeelizDrives, EveryDriveNamesAnArkitShapeAndEveryShapeIsDriven) {
+  // The default avatar is a jeeliz set driven through this table: a name that is not ARKit's would
+  // leave its shape still (once the boy's smile, brows and blinks never moved).
+  std::vector<double> gain(jeeliz_names().size(), 0.0);
+  for (const ArkitDrive& d : jeeliz_from_arkit()) {
+    EXPECT_GE(arkit_index(d.arkit_name), 0) << d.arkit_name;
+    ASSERT_GE(d.jeeliz_index, 0);
+    ASSERT_LT(d.jeeliz_index, static_cast<int>(gain.size()));
+    EXPECT_GT(d.gain, 0.0);
+    gain[static_cast<std::size_t>(d.jeeliz_index)] += d.gain;
+  }
+  for (std::size_t i = 0; i < gain.size(); ++i) EXPECT_NEAR(gain[i], 1.0, 1e-12) << jeeliz_names()[i];
+}

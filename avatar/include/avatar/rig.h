@@ -73,7 +73,8 @@ std::vector<std::pair<int, int>> jeeliz_sides_swapped(const BlendshapeRig& rig);
 const std::vector<std::string>& jeeliz_names();
 
 /// \brief The nearest ARKit name(s) of each jeeliz shape (../shared/data/README.md's table) as
-/// (jeeliz index, ARKit name, gain) triples; several ARKit shapes may drive one jeeliz shape.
+/// (jeeliz index, ARKit name as in arkit_names(), gain) triples; several ARKit shapes may drive one
+/// jeeliz shape.
 struct ArkitDrive {
   int jeeliz_index;
   std::string arkit_name;
