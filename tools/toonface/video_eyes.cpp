@@ -39,7 +39,8 @@ std::vector<VideoEye> read_video_eyes(const std::string& labels_path, const std:
   ProgressBar bar("tracking " + labels.clip, static_cast<long>(count));
   // Past the last label there is nothing to take but open frames: stop there.
   const int last = labels.frames.empty() ? -1 : labels.frames.back().frame + 12;
-  for (int f = 0; f <= last && video.read(frame) && !frame.empty(); ++f) {
+  int f = 0;
+  for (; f <= last && video.read(frame) && !frame.empty(); ++f) {
     bar.update(f);
     const TrackedFrame a = asm_tracker.track(frame), d = dlib_tracker.track(frame);
     const auto it = state.find(f);
@@ -53,7 +54,6 @@ std::vector<VideoEye> read_video_eyes(const std::string& labels_path, const std:
     }
     VideoEye e;
     e.frame = f;
-    e.position = f / count;
     e.labelled = is_label;
     e.state = is_label ? it->second : EyeState::open;
     e.placement = a.landmarks;
@@ -76,6 +76,8 @@ std::vector<VideoEye> read_video_eyes(const std::string& labels_path, const std:
     out.push_back(std::move(e));
   }
   bar.finish();
+  // Positions over the frames read (a container's frame count can be missing or wrong).
+  for (VideoEye& e : out) e.position = static_cast<double>(e.frame) / std::max(f, 1);
   if (labelled != labels.frames.size())
     throw std::runtime_error("eye labels '" + labels_path + "': labelled frames past the end of " +
                              labels.clip);

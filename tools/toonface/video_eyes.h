@@ -15,7 +15,7 @@ namespace toonface::cli {
 /// label whose eyes dlib reads clearly open.
 struct VideoEye {
   int frame = 0;
-  double position = 0.0;  ///< frame / frame count, in [0, 1): where in the clip (folds are stretches of it)
+  double position = 0.0;  ///< frame / frames read, in [0, 1): where in the clip (folds are stretches of it)
   EyeState state = EyeState::open;
   bool labelled = true;
   cv::Mat grey;                             ///< the frame, grey
