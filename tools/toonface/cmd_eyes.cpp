@@ -67,33 +67,41 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
 }
 
+/// Per-eye values split by the eyes' states.
+struct ByState {
+  std::vector<double> closed, narrow, open;
+};
+
+ByState by_state(const std::vector<EyeState>& state, const std::vector<double>& values) {
+  ByState out;
+  for (std::size_t i = 0; i < values.size(); ++i)
+    (state[i] == EyeState::closed   ? out.closed
+     : state[i] == EyeState::narrow ? out.narrow
+                                    : out.open)
+        .push_back(values[i]);
+  return out;
+}
+
+double mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
 /// The cross-validation's figures on the labelled video eyes: how the model's raw predictions (and the
 /// ASM's own lid gaps) part closed eyes from open and from narrow ones. \p references: the closed and
 /// open references (openness 0 and 1; "read closed" is openness < 0.25, as for the photos).
 nlohmann::json video_report(const std::vector<EyeState>& state, const std::vector<double>& raw,
                             const std::vector<double>& asm_gap, std::pair<double, double> references,
                             bool trained_on) {
-  auto of = [&state](const std::vector<double>& v, EyeState s) {
-    std::vector<double> out;
-    for (std::size_t i = 0; i < v.size(); ++i)
-      if (state[i] == s) out.push_back(v[i]);
-    return out;
-  };
   const double read_closed = references.first + 0.25 * (references.second - references.first);
   auto rate = [read_closed](const std::vector<double>& v) {
     if (v.empty()) return 0.0;
     return static_cast<double>(std::count_if(v.begin(), v.end(), [&](double g) { return g < read_closed; })) /
            static_cast<double>(v.size());
   };
-  auto mean = [](const std::vector<double>& v) {
-    double sum = 0;
-    for (double x : v) sum += x;
-    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
-  };
-  const auto closed = of(raw, EyeState::closed), narrow = of(raw, EyeState::narrow),
-             open = of(raw, EyeState::open);
-  const auto asm_closed = of(asm_gap, EyeState::closed), asm_narrow = of(asm_gap, EyeState::narrow),
-             asm_open = of(asm_gap, EyeState::open);
+  const auto [closed, narrow, open] = by_state(state, raw);
+  const ByState lids = by_state(state, asm_gap);
   return {{"trained_on", trained_on},
           {"closed_eyes", closed.size()},
           {"narrow_eyes", narrow.size()},
@@ -106,8 +114,8 @@ nlohmann::json video_report(const std::vector<EyeState>& state, const std::vecto
           {"closed_read_closed_rate", rate(closed)},
           {"narrow_read_closed_rate", rate(narrow)},
           {"open_read_closed_rate", rate(open)},
-          {"asm_closed_vs_open_auc", closed_auc(asm_closed, asm_open)},
-          {"asm_closed_vs_narrow_auc", closed_auc(asm_closed, asm_narrow)}};
+          {"asm_closed_vs_open_auc", closed_auc(lids.closed, lids.open)},
+          {"asm_closed_vs_narrow_auc", closed_auc(lids.closed, lids.narrow)}};
 }
 
 }  // namespace
@@ -578,21 +586,11 @@ void add_eyes_commands(CLI::App& app) {
       report[std::string(eye_state_name(s)) + "_eyes"] = std::count(state.begin(), state.end(), s);
     std::printf("eval-eyes-video: %zu eyes\n", state.size());
     for (const auto& [name, c] : closure) {
-      // closed_auc() wants closed eyes to score lower: score by openness = -closure.
-      std::vector<double> closed, narrow, open;
-      for (std::size_t i = 0; i < c.size(); ++i)
-        (state[i] == EyeState::closed   ? closed
-         : state[i] == EyeState::narrow ? narrow
-                                        : open)
-            .push_back(-c[i]);
-      auto mean = [](const std::vector<double>& x) {
-        double sum = 0;
-        for (double y : x) sum -= y;
-        return x.empty() ? 0.0 : sum / static_cast<double>(x.size());
-      };
-      report[name] = {{"closed_vs_open_auc", closed_auc(closed, open)},
-                      {"closed_vs_narrow_auc", closed_auc(closed, narrow)},
-                      {"narrow_vs_open_auc", closed_auc(narrow, open)},
+      // closed_auc(a, b) is the chance that a scores lower than b: here the less closed side goes first.
+      const auto [closed, narrow, open] = by_state(state, c);
+      report[name] = {{"closed_vs_open_auc", closed_auc(open, closed)},
+                      {"closed_vs_narrow_auc", closed_auc(narrow, closed)},
+                      {"narrow_vs_open_auc", closed_auc(open, narrow)},
                       {"mean_closure_closed", mean(closed)},
                       {"mean_closure_narrow", mean(narrow)},
                       {"mean_closure_open", mean(open)}};

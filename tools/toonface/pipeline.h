@@ -19,6 +19,7 @@
 #include <chrono>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -42,12 +43,15 @@ inline void drive_by_name(Avatar& avatar) {
 }
 
 /// \brief Drives a jeeliz set through the fixed ARKit-to-jeeliz map.
+/// \throw std::logic_error if the map names a shape ARKit does not have (it would never move).
 inline void drive_jeeliz(Avatar& avatar) {
   avatar.drives.assign(avatar.rig.expressions.size(), {});
   for (const ArkitDrive& d : jeeliz_from_arkit()) {
     const int i = avatar.rig.expressions.find(jeeliz_names().at(d.jeeliz_index));
     const int k = arkit_index(d.arkit_name);
-    if (i >= 0 && k >= 0) avatar.drives[i].push_back({k, d.gain});
+    if (k < 0)
+      throw std::logic_error("jeeliz drive names '" + d.arkit_name + "', which is not an ARKit shape");
+    if (i >= 0) avatar.drives[i].push_back({k, d.gain});
   }
 }
 
