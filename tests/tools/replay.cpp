@@ -163,3 +163,15 @@ TEST(Replay, ShowsAWindowUnderXvfb) {
   nlohmann::json report = nlohmann::json::parse(std::ifstream(dir + "/r.json"));
   EXPECT_EQ(report["frames"], 8);
 }
+
+TEST(Replay, BlinkFractionsInTheWrongOrder) {
+  // The closed fraction must lie below the open one: a one-line error before anything is recorded.
+  const std::string dir = toonface::test::scratch_dir("replay_blink_flags");
+  for (int i = 0; i < 3; ++i)
+    cv::imwrite(dir + "/f00" + std::to_string(i) + ".png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 90, 90)));
+  const CommandResult r = run("replay " + dir + " --headless --avatar cartoon --blink-open-fraction 0.5 " +
+                              "--blink-closed-fraction 0.6 --record " + dir + "/out.mp4");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("toonface: error: blink options"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out.mp4"));
+}

@@ -139,3 +139,25 @@ TEST(TrackingCommands, EvalEyesVideoOnLabelledFrames) {
   for (const char* key : {"templates", "mean_model_templates", "max_model_templates", "asm_lid_points"})
     EXPECT_TRUE(report.contains(key)) << key;
 }
+
+TEST(TrackingCommands, WeightsVideoCountsWinkFrames) {
+  // The report counts frames whose blinks differ by >= 0.3 and runs of 3 or more of them, and records
+  // the blink options it ran with.
+  TOONFACE_REQUIRE_DATA("video/cap13_edit2.webm");
+  const std::string dir = toonface::test::scratch_dir("weightsvideo_winks");
+  const CommandResult r = run("eval-weights-video " + toonface::test::data_file("video/cap13_edit2.webm") +
+                              " --max-frames 150 --blink-open-fraction 0.8 --report " + dir + "/r.json");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json report = nlohmann::json::parse(std::ifstream(dir + "/r.json"));
+  EXPECT_EQ(report["blink"]["open_fraction"].get<double>(), 0.8);
+  EXPECT_EQ(report["blink"]["closed_fraction"].get<double>(), 0.15);
+  const long measured = report["frames_measured"].get<long>();
+  EXPECT_GT(measured, 100);
+  for (const char* kind : {"", "_raw"}) {
+    const long frames = report[std::string("wink_frames") + kind].get<long>();
+    const long runs = report[std::string("wink_runs") + kind].get<long>();
+    EXPECT_GE(frames, 0);
+    EXPECT_LE(frames, measured);
+    EXPECT_LE(3 * runs, frames) << "a run has at least 3 frames";
+  }
+}

@@ -266,6 +266,31 @@ TEST(EyeOpennessModel, ClosedEyePaintingChangesOnlyTheEye) {
   EXPECT_THROW(close_eye(cv::Mat(), d.landmarks, false), std::invalid_argument);
 }
 
+// A wink: squeeze_eye() closes the eye as close_eye() does and darkens folds around it (never
+// lightens), within 0.6 eye widths of the corners; the same random state gives the same picture.
+TEST(EyeOpennessModel, SqueezedEyeIsClosedWithFoldsAroundIt) {
+  std::mt19937 rng(5);
+  const DrawnEye d = drawn_eye(0.35, rng);
+  std::mt19937 a(11), b(11);
+  const cv::Mat squeezed = squeeze_eye(d.image, d.landmarks, false, a);
+  const cv::Mat closed = close_eye(d.image, d.landmarks, false);
+  EXPECT_EQ(cv::countNonZero(squeezed != squeeze_eye(d.image, d.landmarks, false, b)), 0);
+  cv::Mat lighter, darker;
+  cv::subtract(squeezed, closed, lighter);
+  cv::subtract(closed, squeezed, darker);
+  EXPECT_EQ(cv::countNonZero(lighter), 0) << "folds only darken";
+  EXPECT_GT(cv::countNonZero(darker > 5), 20) << "folds are drawn";
+  const float width = d.landmarks(39, 0) - d.landmarks(36, 0);
+  const int pad = static_cast<int>(0.6f * width) + 2;
+  const cv::Rect near(
+      cv::Point(static_cast<int>(d.landmarks(36, 0)) - pad, static_cast<int>(d.landmarks(36, 1)) - pad),
+      cv::Point(static_cast<int>(d.landmarks(39, 0)) + pad, static_cast<int>(d.landmarks(39, 1)) + pad));
+  cv::Mat outside = darker.clone();
+  outside(near & cv::Rect(0, 0, outside.cols, outside.rows)).setTo(0);
+  EXPECT_EQ(cv::countNonZero(outside), 0) << "nothing far from the eye changes";
+  EXPECT_THROW(squeeze_eye(cv::Mat(), d.landmarks, false, a), std::invalid_argument);
+}
+
 // A squint: narrow_eye() keeps the middle of the eye (the iris at the centre) and closes the lids in
 // over the rest, so that less of the white is seen; nothing far from the eye moves, and a factor of 1
 // changes nothing.

@@ -98,3 +98,20 @@ TEST(FilterMetrics, OneEuroCutsNoiseJitterWithLittleLag) {
   EXPECT_LT(lag_fast, 1.5);
   EXPECT_GT(lag_slow, lag_fast + 1.0);
 }
+
+TEST(FilterMetrics, AsymmetricFramesCountsFramesAndLongRuns) {
+  // Column 0 against column 1: differences 0.5 at frames 1, 4-6 and 9-12 (the last run ends the
+  // series), 0.29 at frame 7 (below the threshold); column 2 is never compared.
+  Eigen::MatrixXd s = Eigen::MatrixXd::Zero(13, 3);
+  for (int t : {1, 4, 5, 6, 9, 10, 11, 12}) s(t, 0) = 0.5;
+  s(7, 1) = 0.29;
+  s.col(2).setConstant(9.0);
+  const AsymmetricFrames a = asymmetric_frames(s, 0, 1);
+  EXPECT_EQ(a.frames, 8);
+  EXPECT_EQ(a.runs, 2);  // 4-6 and 9-12; frame 1 alone is too short
+  EXPECT_EQ(asymmetric_frames(s, 1, 0, 0.3, 1).runs, 3);
+  EXPECT_EQ(asymmetric_frames(s, 0, 1, 0.6).frames, 0);
+  EXPECT_EQ(asymmetric_frames(Eigen::MatrixXd::Zero(0, 2), 0, 1).frames, 0);
+  EXPECT_THROW(asymmetric_frames(s, 0, 3), std::invalid_argument);
+  EXPECT_THROW(asymmetric_frames(s, 0, 1, 0.3, 0), std::invalid_argument);
+}

@@ -274,7 +274,7 @@ TEST(Blink, ImageOpennessTellsAWinkTheLidPointsMissed) {
   BlinkEstimator blink;
   const PixelLandmarks open = eyes(0.3, 0.3);
   blink.calibrate({open}, {}, {EyeOpenness{0.4, 0.4}});
-  const EyeOpenness wink{0.12, 0.38};
+  const EyeOpenness wink{0.06, 0.38};
   const BlinkWeights with = blink.estimate(eyes(0.27, 0.27), HeadPose{}, &wink);
   const BlinkWeights without = blink.estimate(eyes(0.27, 0.27), HeadPose{});
   EXPECT_GT(with.left - with.right, 0.5);
@@ -285,4 +285,33 @@ TEST(Blink, ImageOpennessTellsAWinkTheLidPointsMissed) {
   plain.calibrate({open});
   const BlinkWeights ignored = plain.estimate(eyes(0.27, 0.27), HeadPose{}, &wink);
   EXPECT_LT(std::abs(ignored.left - ignored.right), 1e-9);
+}
+
+TEST(Blink, ImageOpennessNearTheCalibratedValueReadsOpen) {
+  // An open eye's image openness dips a little (gaze down, small turns): down to open_image_fraction
+  // of its calibrated value it stays open, below that the closure rises linearly to 1 at
+  // closed_image_fraction.
+  BlinkOptions options;
+  options.open_image_fraction = 0.75;
+  options.closed_image_fraction = 0.15;
+  BlinkEstimator blink(options);
+  const PixelLandmarks open = eyes(0.3, 0.3);
+  blink.calibrate({open}, {}, {EyeOpenness{1.0, 1.0}});
+  const EyeOpenness dipped{0.8, 0.76};
+  const BlinkWeights steady = blink.estimate(open, HeadPose{}, &dipped);
+  EXPECT_EQ(steady.left, 0.0);
+  EXPECT_EQ(steady.right, 0.0);
+  // Far apart (a wink), so the eyes are not averaged: closure (0.75 - seen) / (0.75 - 0.15).
+  const EyeOpenness wink{0.1, 0.6};
+  const BlinkWeights w = blink.estimate(open, HeadPose{}, &wink);
+  EXPECT_NEAR(w.left, 1.0, 1e-12);
+  EXPECT_NEAR(w.right, 0.25, 1e-12);
+  // With the fractions at 1 and 0 the plain linear map is back: 0.6 of open is 0.4 closed.
+  options.open_image_fraction = 1.0;
+  options.closed_image_fraction = 0.0;
+  BlinkEstimator linear(options);
+  linear.calibrate({open}, {}, {EyeOpenness{1.0, 1.0}});
+  EXPECT_NEAR(linear.estimate(open, HeadPose{}, &wink).right, 0.4, 1e-12);
+  options.closed_image_fraction = 1.0;  // not below the open fraction
+  EXPECT_THROW(BlinkEstimator{options}, std::invalid_argument);
 }

@@ -4,6 +4,7 @@
 // on 10 neutral frames at random poses, then 20 frames with 0-4 random active expressions at random
 // poses (yaw +-30, pitch +-20, roll +-15 degrees), landmarks projected with a webcam camera for a
 // 200 px wide face and perturbed by N(0, 1 px) noise, solved frame by frame.
+#include "blink_flags.h"
 #include "commands.h"
 #include "common.h"
 
@@ -269,10 +270,7 @@ void add_eval_weights_command(CLI::App& app) {
   ycmd->add_option("--model", yale->model, "tracker model file (default: the tracker's own)");
   ycmd->add_option("--report", yale->report, "JSON report to write")->required();
   ycmd->add_option("--data", yale->data, "data folder (default $TOONFACE_DATA or ../shared/data)");
-  ycmd->add_option("--blink-symmetric-band", yale->blink.symmetric_band,
-                   "left/right blink differences below this are averaged (0: eyes independent)");
-  ycmd->add_option("--blink-blend-band", yale->blink.blend_band,
-                   "width of the blend above the symmetric band");
+  add_blink_flags(*ycmd, yale->blink);
   ycmd->add_option("--eye-openness", yale->eye_openness,
                    "blinks also from the eye openness seen in the image (default true; false: EAR only)");
   ycmd->add_option("--eye-measure", yale->eye_measure,
@@ -335,7 +333,7 @@ void add_eval_weights_command(CLI::App& app) {
     options.ear_blink = true;
     options.blink = yale->blink;
     nlohmann::json subjects = nlohmann::json::array();
-    int wink_left = 0, wink_relative = 0;
+    int wink_left = 0, wink_relative = 0, wink_correct = 0;
     int happy_ok = 0, happy_n = 0, surprised_ok = 0, surprised_n = 0, wink_ok = 0, wink_n = 0;
     for (int id = 1; id <= 15; ++id) {
       char name[32];
@@ -399,6 +397,8 @@ void add_eval_weights_command(CLI::App& app) {
         ++surprised_n;
         surprised_ok += ok;
       }
+      if (landmarks_of(folder + "/" + name + ".sleepy.png"))
+        entry["sleepy_openness"] = openness_of(last_image, last_landmarks, templates);
       const auto wink = landmarks_of(folder + "/" + name + ".wink.png");
       if (!yale->eye_crops.empty() && wink) {
         std::vector<cv::Mat> tiles;
@@ -421,6 +421,7 @@ void add_eval_weights_command(CLI::App& app) {
         entry["wink_openness"] = openness_of(last_image, last_landmarks, templates);
         entry["wink_ok"] = ok;
         wink_left += h["eyeBlink_L"].get<double>() > h["eyeBlink_R"].get<double>();
+        wink_correct += ok && h["eyeBlink_L"].get<double>() > h["eyeBlink_R"].get<double>();
         const double hi = std::max(h["eyeBlink_L"].get<double>(), h["eyeBlink_R"].get<double>());
         const double lo = std::min(h["eyeBlink_L"].get<double>(), h["eyeBlink_R"].get<double>());
         wink_relative += hi >= 0.1 && lo <= 0.75 * hi;
@@ -440,9 +441,12 @@ void add_eval_weights_command(CLI::App& app) {
         // and the closer eye at most 3/4 of the other's blink (>= 0.1).
         {"wink_left_more_closed_rate", rate(wink_left, wink_n)},
         {"wink_relative_rate", rate(wink_relative, wink_n)},
+        // A wink (as wink_rate) of the eye the subjects wink: the left.
+        {"wink_correct_eye_rate", rate(wink_correct, wink_n)},
         {"subjects_measured", {{"happy", happy_n}, {"surprised", surprised_n}, {"wink", wink_n}}},
         {"wink_asymmetry", yale->wink_asymmetry},
         {"blink_symmetric_band", yale->blink.symmetric_band},
+        {"blink", blink_flags_json(yale->blink)},
         {"eye_openness", yale->eye_openness},
         {"eye_measure", yale->eye_openness ? yale->eye_measure : "none"},
         {"eye_placement", yale->eye_placement},
@@ -454,9 +458,10 @@ void add_eval_weights_command(CLI::App& app) {
       if (!cv::imwrite(yale->eye_crops, mosaic))
         throw std::runtime_error("cannot write '" + yale->eye_crops + "'");
     }
-    std::printf("happy_smile_rate %.2f (%d)  surprised_rate %.2f (%d)  wink_rate %.2f (%d)\n",
-                rate(happy_ok, happy_n), happy_n, rate(surprised_ok, surprised_n), surprised_n,
-                rate(wink_ok, wink_n), wink_n);
+    std::printf(
+        "happy_smile_rate %.2f (%d)  surprised_rate %.2f (%d)  wink_rate %.2f (%d, the left eye %.2f)\n",
+        rate(happy_ok, happy_n), happy_n, rate(surprised_ok, surprised_n), surprised_n, rate(wink_ok, wink_n),
+        wink_n, rate(wink_correct, wink_n));
   });
 
   // toonface eval-weights-video VIDEO --report R.json: the weights of a real clip solved twice from the
@@ -468,6 +473,7 @@ void add_eval_weights_command(CLI::App& app) {
     OneEuroParams filter = default_weights_filter();
     int calibration = 25;
     long max_frames = 0;
+    BlinkOptions blink;
   };
   auto vargs = std::make_shared<VideoArgs>();
   CLI::App* vcmd = app.add_subcommand("eval-weights-video",
@@ -488,6 +494,7 @@ void add_eval_weights_command(CLI::App& app) {
   vcmd->add_option("--calibration-frames", vargs->calibration, "frames calibrated on at the start (skipped)")
       ->check(CLI::NonNegativeNumber);
   vcmd->add_option("--max-frames", vargs->max_frames, "stop after this many frames (0: all)");
+  add_blink_flags(*vcmd, vargs->blink);
   vcmd->callback([vargs] {
     cv::VideoCapture video;
     if (std::filesystem::is_regular_file(vargs->video)) video.open(vargs->video);
@@ -502,6 +509,7 @@ void add_eval_weights_command(CLI::App& app) {
                                            static_cast<int>(video.get(cv::CAP_PROP_FRAME_HEIGHT)));
     options.calibration_frames = vargs->calibration;
     options.ear_blink = true;
+    options.blink = vargs->blink;
     ExpressionTracker raw(rig, options);
     options.weights_filter = vargs->filter;
     ExpressionTracker filtered(rig, options);
@@ -569,9 +577,26 @@ void add_eval_weights_command(CLI::App& app) {
     const long steady_count = std::count(steady.begin(), steady.end(), true);
     const double steady_raw = mean_abs_difference(r, steady),
                  steady_filtered = mean_abs_difference(f, steady);
+    // Frames that show a wink (|eyeBlink_L - eyeBlink_R| >= 0.3, as eval-weights-yale counts one), and
+    // runs of 3 or more such frames (a wink one sees; a blink's onset in one eye lasts a frame or two).
+    // On a clip without winks they are false winks.
+    auto column = [&](const char* name) {
+      const auto k = std::find(main_index.begin(), main_index.end(), raw.solver().find(name));
+      if (raw.solver().find(name) < 0 || k == main_index.end())
+        throw std::runtime_error("eval-weights-video: the rig has no " + std::string(name));
+      return static_cast<Eigen::Index>(k - main_index.begin());
+    };
+    const Eigen::Index blink_l = column("eyeBlink_L"), blink_r = column("eyeBlink_R");
+    const AsymmetricFrames winks_raw = asymmetric_frames(r, blink_l, blink_r),
+                           winks = asymmetric_frames(f, blink_l, blink_r);
     const nlohmann::json report = {{"video", vargs->video},
                                    {"tracker", vargs->tracker},
                                    {"rig", vargs->rig},
+                                   {"blink", blink_flags_json(vargs->blink)},
+                                   {"wink_frames_raw", winks_raw.frames},
+                                   {"wink_runs_raw", winks_raw.runs},
+                                   {"wink_frames", winks.frames},
+                                   {"wink_runs", winks.runs},
                                    {"frames", frames},
                                    {"frames_tracked", tracked},
                                    {"frames_measured", static_cast<long>(r.rows())},

@@ -179,10 +179,13 @@ void add_eyes_commands(CLI::App& app) {
   train->add_flag("--synthetic-narrow", t->samples.synthetic_narrow,
                   "also train on a narrowed (squinting) copy of each clearly open eye, labelled with its "
                   "narrowed gap");
+  train->add_flag("--synthetic-squeezed", t->samples.synthetic_squeezed,
+                  "also train on a squeezed-shut copy of each clearly open eye (closed, with lid folds and "
+                  "crow's feet, as in a wink), labelled closed");
   train->add_option(
       "--closed-examples", t->closed_examples,
-      "write a PNG of the first 12 faces' eyes: open, painted closed and narrowed (factor 0.4), to "
-      "check the synthetic eyes");
+      "write a PNG of the first 12 faces' eyes: open, painted closed, narrowed (factor 0.4) and "
+      "squeezed, to check the synthetic eyes");
   train->add_flag("--no-face-placement", t->no_face_placement,
                   "train on patches at the annotated eye corners only (not also at the face-placed ones)");
   train->add_option("--placement", t->placement, "the cross-validation's patch placement: own, face or both")
@@ -234,6 +237,7 @@ void add_eyes_commands(CLI::App& app) {
     const bool train_on_video = !t->video_test_only;
     if (!t->closed_examples.empty()) {
       std::vector<cv::Mat> rows;
+      std::mt19937 example_rng(t->train.seed);
       for (std::size_t i = 0; i < faces.size() && rows.size() < 12; ++i) {
         std::vector<cv::Mat> tiles;
         for (bool left : {false, true}) {
@@ -241,6 +245,8 @@ void add_eyes_commands(CLI::App& app) {
           tiles.push_back(
               canonical_eye_patch(close_eye(faces[i].grey, faces[i].truth, left), faces[i].truth, left));
           tiles.push_back(canonical_eye_patch(narrow_eye(faces[i].grey, faces[i].truth, left, 0.4),
+                                              faces[i].truth, left));
+          tiles.push_back(canonical_eye_patch(squeeze_eye(faces[i].grey, faces[i].truth, left, example_rng),
                                               faces[i].truth, left));
         }
         cv::Mat row;
@@ -354,6 +360,7 @@ void add_eyes_commands(CLI::App& app) {
           {"face_placement_training", !t->no_face_placement},
           {"synthetic_closed", t->samples.synthetic_closed},
           {"synthetic_narrow", t->samples.synthetic_narrow},
+          {"synthetic_squeezed", t->samples.synthetic_squeezed},
           {"placement", t->placement},
           {"cv_mae", mae / static_cast<double>(truth.size())},
           {"cv_correlation", pearson(gap, truth)},

@@ -5,6 +5,7 @@
 //
 // Keys: q / Esc quit, space pause, c recalibrate the neutral face, r start / stop recording, o overlay
 // on / off, p / Tab the settings panel (Dear ImGui: weights filter, gain, the weights as bars).
+#include "blink_flags.h"
 #include "commands.h"
 #include "common.h"
 #include "live_settings.h"
@@ -58,6 +59,7 @@ void add_live_command(CLI::App& app) {
     bool headless = false, panel = false;
     float gain = 1.0f;
     long max_frames = 0;
+    BlinkOptions blink;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("live", "Drive the avatar from the camera, live (window or headless)");
@@ -74,6 +76,7 @@ void add_live_command(CLI::App& app) {
   cmd->add_option("--tracker", args->tracker, "landmark tracker: asm or dlib")
       ->check(CLI::IsMember({"asm", "dlib"}));
   cmd->add_option("--data", args->data, "data folder (default: $TOONFACE_DATA or ../shared/data)");
+  add_blink_flags(*cmd, args->blink);
   cmd->add_option("--report", args->report, "JSON report to write (fps, latency, stages)");
   cmd->add_flag("--panel", args->panel, "show the settings panel from the start (p / Tab toggles it)");
   cmd->add_option("--gain", args->gain, "global expression gain (the panel's slider)")
@@ -141,7 +144,7 @@ void add_live_command(CLI::App& app) {
                : std::make_unique<ReplayOutput>(avatar.rig, args->record, fps, true,
                                                 std::vector<std::string>{"avatar: " + avatar.rig.name});
     const BlendshapeRig face_rig = load_face_rig(data);
-    Pipeline pipeline(face_rig, avatar, args->tracker, info.size);
+    Pipeline pipeline(face_rig, avatar, args->tracker, info.size, args->blink);
     std::printf("live: %s (%dx%d, %.2f fps), tracker %s, solver rig %s, avatar %s, %s\n", source_name.c_str(),
                 info.size.width, info.size.height, fps, args->tracker.c_str(), face_rig.name.c_str(),
                 avatar.rig.name.c_str(), window ? "window" : "headless");

@@ -1,6 +1,7 @@
 // `toonface replay VIDEO`: the puppeteering pipeline on a recorded video, offline and headless:
 // decode -> track 68 landmarks -> solve weights + head pose on the solver's face rig -> map the weights
 // to the avatar's shapes -> render -> (side by side with the camera) -> mp4 + weights CSV + report.
+#include "blink_flags.h"
 #include "commands.h"
 #include "common.h"
 #include "pipeline.h"
@@ -104,6 +105,7 @@ void add_replay_command(CLI::App& app) {
   struct Args {
     std::string video, avatar, record, weights, tracker = "asm", data, report;
     bool side_by_side = false, headless = false;
+    BlinkOptions blink;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("replay", "Drive the avatar from a recorded video (offline, headless)");
@@ -122,6 +124,7 @@ void add_replay_command(CLI::App& app) {
   cmd->add_option("--tracker", args->tracker, "landmark tracker: asm or dlib")
       ->check(CLI::IsMember({"asm", "dlib"}));
   cmd->add_option("--data", args->data, "data folder (default: $TOONFACE_DATA or ../shared/data)");
+  add_blink_flags(*cmd, args->blink);
   cmd->add_option("--report", args->report, "JSON report to write");
   cmd->callback([args] {
     const auto start = std::chrono::steady_clock::now();
@@ -162,7 +165,7 @@ void add_replay_command(CLI::App& app) {
                 info.size.width, info.size.height, fps, args->tracker.c_str(), face_rig.name.c_str(),
                 avatar.rig.name.c_str(), window ? "window" : "offscreen");
 
-    Pipeline pipeline(face_rig, avatar, args->tracker, info.size);
+    Pipeline pipeline(face_rig, avatar, args->tracker, info.size, args->blink);
 
     if (!args->record.empty()) std::printf("replay: recording %s\n", args->record.c_str());
 

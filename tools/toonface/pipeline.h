@@ -95,13 +95,14 @@ struct PipelineFrame {
 class Pipeline {
  public:
   /// \throw std::invalid_argument for an unknown tracker; std::runtime_error if its model or the eye
-  /// model (tracking/models/eyes.tfeye) is missing or corrupt.
+  /// model (tracking/models/eyes.tfeye) is missing or corrupt; std::invalid_argument for bad \p blink
+  /// options.
   Pipeline(const BlendshapeRig& face_rig, const Avatar& avatar, const std::string& tracker,
-           cv::Size frame_size)
+           cv::Size frame_size, const BlinkOptions& blink = {})
       : avatar_(avatar),
         tracker_(make_landmark_fitter(tracker), make_face_detector("dlib")),
         eyes_(EyeOpennessModel::load(default_eye_model_path())),
-        expressions_(face_rig, options(frame_size)),
+        expressions_(face_rig, options(frame_size, blink)),
         solved_count_(static_cast<int>(expressions_.expression_names().size())) {}
 
   /// \brief Processes the frame \p image taken at \p time_s seconds.
@@ -154,8 +155,9 @@ class Pipeline {
 
  private:
   static constexpr int kCalibrationFrames = 10;
-  static ExpressionTrackerOptions options(cv::Size frame_size) {
+  static ExpressionTrackerOptions options(cv::Size frame_size, const BlinkOptions& blink) {
     ExpressionTrackerOptions o;
+    o.blink = blink;
     o.solver.camera = Camera::webcam(frame_size.width, frame_size.height);
     o.ear_blink = true;  // the eye aspect ratio is the robust blink on real trackers (notes-weights.md)
     o.calibration_frames = kCalibrationFrames;

@@ -14,6 +14,12 @@ double eye_aspect_ratio(const PixelLandmarks& u, bool left_eye) {
   return 0.5 * (dist(o + 1, o + 5) + dist(o + 2, o + 4)) / width;
 }
 
+BlinkEstimator::BlinkEstimator(BlinkOptions options) : options_(options) {
+  if (!(options.closed_image_fraction >= 0.0 && options.closed_image_fraction < options.open_image_fraction &&
+        options.open_image_fraction <= 1.0))
+    throw std::invalid_argument("blink options: need 0 <= closed_image_fraction < open_image_fraction <= 1");
+}
+
 double BlinkEstimator::corrected_ear(const PixelLandmarks& u, const HeadPose& pose, bool left_eye) const {
   // Yaw shortens the eye's width by about cos(yaw), pitch its height by about cos(pitch).
   const Eigen::Vector3d ypr = yaw_pitch_roll(pose.rotation);
@@ -57,7 +63,11 @@ BlinkWeights BlinkEstimator::estimate(const PixelLandmarks& u, const HeadPose& p
     // A calibration frame whose eyes did not look open to the image measure: do not trust it.
     if (openness && open_image >= 0.25) {
       const double seen = left_eye ? openness->left : openness->right;
-      c = std::max(c, std::clamp((open_image - seen) / open_image, 0.0, 1.0));
+      // Open eyes read down to about 3/4 of their calibrated value (gaze down, small turns) and closed
+      // ones up to about a sixth: closure runs linearly between the two.
+      const double open_knee = options_.open_image_fraction * open_image;
+      const double closed_knee = options_.closed_image_fraction * open_image;
+      c = std::max(c, std::clamp((open_knee - seen) / std::max(open_knee - closed_knee, 1e-9), 0.0, 1.0));
     }
     return c;
   };

@@ -217,6 +217,89 @@ cv::Mat close_eye(const cv::Mat& image, const Landmarks& u, bool left_eye) {
   return out;
 }
 
+cv::Mat squeeze_eye(const cv::Mat& image, const Landmarks& u, bool left_eye, std::mt19937& rng) {
+  if (image.empty() || image.type() != CV_8UC1)
+    throw std::invalid_argument("squeeze eye: needs a grey image");
+  cv::Mat out = close_eye(image, u, left_eye);
+  const int o = left_eye ? 42 : 36;
+  // The eye's frame: t along the corners' line from point o, n across it (downwards in the image).
+  const Eigen::Vector2f a = u.row(o).transpose(), axis = (u.row(o + 3) - u.row(o)).transpose();
+  const float width = axis.norm();
+  if (!(width > 4.f)) return out;
+  const Eigen::Vector2f e = axis / width, normal(-e.y(), e.x());
+  auto local_n = [&](int k) { return (u.row(k).transpose() - a).dot(normal); };
+  // Where close_eye() drew the lash line, as a height over t (its four points, linearly between).
+  const float n1 = 0.3f * local_n(o + 1) + 0.7f * local_n(o + 5),
+              n2 = 0.3f * local_n(o + 2) + 0.7f * local_n(o + 4);
+  const float n3 = local_n(o + 3);
+  auto lash = [&](float s) {  // s = t / width in [0, 1]
+    if (s < 1.f / 3) return 3 * s * n1;
+    if (s < 2.f / 3) return n1 + (3 * s - 1) * (n2 - n1);
+    return n2 + (3 * s - 2) * (n3 - n2);
+  };
+  std::uniform_real_distribution<float> unit(0.f, 1.f);
+  auto uniform = [&](float lo, float hi) { return lo + (hi - lo) * unit(rng); };
+  // The creases go into a mask that darkens the picture, so they keep the skin's own texture.
+  const cv::Rect box =
+      cv::Rect(cv::Point(static_cast<int>(std::min(a.x(), a.x() + axis.x()) - 0.6f * width),
+                         static_cast<int>(std::min(a.y(), a.y() + axis.y()) - 0.6f * width)),
+               cv::Point(static_cast<int>(std::max(a.x(), a.x() + axis.x()) + 0.6f * width) + 1,
+                         static_cast<int>(std::max(a.y(), a.y() + axis.y()) + 0.6f * width) + 1)) &
+      cv::Rect(0, 0, image.cols, image.rows);
+  if (box.width < 4 || box.height < 4) return out;
+  cv::Mat mask = cv::Mat::zeros(box.size(), CV_8U);
+  constexpr int kShift = 4;  // sub-pixel drawing
+  auto pixel = [&](float t, float n) {
+    const Eigen::Vector2f p = a + t * e + n * normal;
+    return cv::Point(cvRound((p.x() - static_cast<float>(box.x)) * 16),
+                     cvRound((p.y() - static_cast<float>(box.y)) * 16));
+  };
+  const int thickness = std::max(1, static_cast<int>(std::lround(width / 20.f)));
+  auto draw = [&](const std::vector<cv::Point>& line, float strength) {
+    cv::polylines(mask, std::vector<std::vector<cv::Point>>{line}, false, cv::Scalar(255.0 * strength),
+                  thickness, cv::LINE_AA, kShift);
+  };
+  // Lid folds above the lash line, arched like the upper lid, and below it, bowed like the lower one.
+  const int above = std::uniform_int_distribution<int>(1, 3)(rng),
+            below = std::uniform_int_distribution<int>(0, 2)(rng);
+  for (int side = 0; side < 2; ++side)
+    for (int k = 0; k < (side == 0 ? above : below); ++k) {
+      const float lift = width * (side == 0 ? 0.09f + 0.07f * static_cast<float>(k)
+                                            : 0.10f + 0.07f * static_cast<float>(k)) +
+                         width * uniform(-0.02f, 0.02f);
+      const float s0 = uniform(0.05f, 0.3f), s1 = uniform(0.7f, 0.95f);
+      std::vector<cv::Point> line;
+      for (int i = 0; i <= 12; ++i) {
+        const float s = s0 + (s1 - s0) * static_cast<float>(i) / 12.f;
+        const float bow = 0.6f + 0.4f * std::sin(3.14159265f * s);
+        line.push_back(pixel(s * width, lash(s) + (side == 0 ? -1.f : 1.f) * lift * bow));
+      }
+      draw(line, uniform(0.5f, 1.f));
+    }
+  // Crow's feet: short lines fanning out from the outer corner (point 36 of the right eye, 45 of the left).
+  const float outer = left_eye ? width : 0.f, out_dir = left_eye ? 1.f : -1.f;
+  const int feet = std::uniform_int_distribution<int>(0, 3)(rng);
+  for (int k = 0; k < feet; ++k) {
+    const float angle = uniform(-0.6f, 0.6f), start = width * uniform(0.05f, 0.12f),
+                length = width * uniform(0.15f, 0.3f);
+    const float ct = std::cos(angle), st = std::sin(angle);
+    draw({pixel(outer + out_dir * start * ct, start * st),
+          pixel(outer + out_dir * (start + length) * ct, (start + length) * st)},
+         uniform(0.4f, 0.9f));
+  }
+  cv::GaussianBlur(mask, mask, cv::Size(), std::max(0.5, width / 60.0));
+  const float depth = uniform(0.3f, 0.6f);  // how much darker a fold's bottom is than the skin
+  cv::Mat roi = out(box);
+  for (int y = 0; y < roi.rows; ++y) {
+    uchar* row = roi.ptr<uchar>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = 0; x < roi.cols; ++x)
+      row[x] = cv::saturate_cast<uchar>(static_cast<float>(row[x]) *
+                                        (1.f - depth * static_cast<float>(m[x]) / 255.f));
+  }
+  return out;
+}
+
 cv::Mat narrow_eye(const cv::Mat& image, const Landmarks& u, bool left_eye, double factor) {
   if (image.empty() || image.type() != CV_8UC1) throw std::invalid_argument("narrow eye: needs a grey image");
   if (!(factor > 0.0 && factor <= 1.0))
@@ -322,6 +405,8 @@ std::vector<EyeSample> eye_samples(const cv::Mat& image, const Landmarks& truth,
     std::vector<Version> versions = {{image, gap, up}};
     if (options.synthetic_closed && gap > 0.2)
       versions.push_back({close_eye(image, truth, left), 0.0, 0.3 * up - 0.7 * low});
+    if (options.synthetic_squeezed && gap > 0.2)
+      versions.push_back({squeeze_eye(image, truth, left, rng), 0.0, 0.3 * up - 0.7 * low});
     if (options.synthetic_narrow && gap > 0.25) {
       // A squint: the lids closed in to 25-60% of the opening around its middle, which is still seen.
       const double factor = std::uniform_real_distribution<double>(0.25, 0.6)(rng);

@@ -83,4 +83,22 @@ double lag_frames(const Eigen::MatrixXd& reference, const Eigen::MatrixXd& delay
   return shift;
 }
 
+AsymmetricFrames asymmetric_frames(const Eigen::MatrixXd& series, Eigen::Index a, Eigen::Index b,
+                                   double threshold, int min_run) {
+  if (a < 0 || b < 0 || a >= series.cols() || b >= series.cols())
+    throw std::invalid_argument("asymmetric frames: column outside the series");
+  if (min_run < 1) throw std::invalid_argument("asymmetric frames: min_run must be >= 1");
+  AsymmetricFrames out;
+  long run = 0;
+  for (Eigen::Index t = 0; t <= series.rows(); ++t) {
+    if (t < series.rows() && std::abs(series(t, a) - series(t, b)) >= threshold) {
+      ++out.frames, ++run;
+      continue;
+    }
+    out.runs += run >= min_run;
+    run = 0;
+  }
+  return out;
+}
+
 }  // namespace toonface

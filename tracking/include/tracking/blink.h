@@ -24,6 +24,14 @@ struct BlinkOptions {
   /// trackers close a winking eye only partly (Yale winks: differences of 0.05-0.3).
   double symmetric_band = 0.04;
   double blend_band = 0.08;
+  /// An image openness (EyeOpenness) at or above this fraction of the eye's calibrated open value reads
+  /// as open, at or below closed_image_fraction as closed, linearly in between. From the hand-labelled
+  /// eyes of franck.webm (tracking/data/franck-eye-states.csv, docs/notes-weights.md): 90% of the open
+  /// eyes read above 0.74 of their calibration (the model dips on gaze down and small head turns),
+  /// 90% of the closed ones below 0.15. With 1 and 0 (the plain linear map) those dips half-closed one
+  /// eye at a time: 2.6% of franck's frames showed a left/right blink difference >= 0.3.
+  double open_image_fraction = 0.75;
+  double closed_image_fraction = 0.15;  ///< see open_image_fraction
 };
 
 /// \brief How open each eye looks in the image, on a scale where 0 is a closed eye and a typical open
@@ -47,7 +55,8 @@ struct BlinkWeights {
 /// its asymmetry, small left/right differences are averaged away.
 class BlinkEstimator {
  public:
-  explicit BlinkEstimator(BlinkOptions options = {}) : options_(options) {}
+  /// \throw std::invalid_argument unless 0 <= closed_image_fraction < open_image_fraction <= 1.
+  explicit BlinkEstimator(BlinkOptions options = {});
   /// \brief Sets each eye's open EAR to its median over frames of a relaxed face with open eyes.
   /// \throw std::invalid_argument for no frames.
   /// With \p openness (one per frame, or empty), also each eye's open image openness (its median).

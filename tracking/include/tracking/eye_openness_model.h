@@ -79,6 +79,9 @@ struct EyeSampleOptions {
   /// 0.25-0.6, labelled with the narrowed gap): a squint, where the lids cover the top and bottom of
   /// the eye but its middle is still seen. What a closed eye must be told from.
   bool synthetic_narrow = false;
+  /// Also a squeezed-shut copy of each clearly open eye (gap > 0.2, squeeze_eye()), labelled closed: a
+  /// wink or a forceful closure, whose lid folds and crow's feet a painted relaxed closure lacks.
+  bool synthetic_squeezed = false;
 };
 
 /// \brief The upper lid's height above the eye corners' line (points 37, 38 or 43, 44), over the eye
@@ -88,6 +91,13 @@ double upper_lid_height(const Landmarks& landmarks, bool left_eye);
 /// \brief \p image (grey) with the eye of \p landmarks closed as eye_samples() paints it: only the
 /// neighbourhood of the eye changes. \throw std::invalid_argument for an empty or non-grey image.
 cv::Mat close_eye(const cv::Mat& image, const Landmarks& landmarks, bool left_eye);
+
+/// \brief \p image (grey) with the eye of \p landmarks squeezed shut, as in a wink: closed as by
+/// close_eye(), then darkened along one to three lid folds above the lash line, up to two below it and
+/// up to three crow's feet at the outer corner, their number, place and depth drawn from \p rng. Only
+/// the neighbourhood of the eye (0.6 eye widths around its corners) changes.
+/// \throw std::invalid_argument for an empty or non-grey image.
+cv::Mat squeeze_eye(const cv::Mat& image, const Landmarks& landmarks, bool left_eye, std::mt19937& rng);
 
 /// \brief \p image (grey) with the eye of \p landmarks narrowed as in a squint: inside the eye the
 /// middle \p factor of the opening stays where it is and the lids close in over the rest; the skin

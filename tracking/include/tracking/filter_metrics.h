@@ -35,4 +35,18 @@ double high_pass_rms(const Eigen::MatrixXd& series, int half_window = 2);
 /// \throw std::invalid_argument if the sizes differ or max_lag < 1.
 double lag_frames(const Eigen::MatrixXd& reference, const Eigen::MatrixXd& delayed, int max_lag = 10);
 
+/// Frames where two channels differ by at least a threshold, and how many runs of them last long
+/// enough to be seen.
+struct AsymmetricFrames {
+  long frames = 0;  ///< frames with |a - b| >= threshold
+  long runs = 0;    ///< maximal runs of such consecutive frames at least min_run long
+};
+
+/// \brief The frames where columns \p a and \p b of \p series differ by >= \p threshold (eyeBlink_L and
+/// _R: a wink, or on a clip without winks a false one) and their runs of >= \p min_run frames (a wink
+/// one sees; one eye's blink starting a frame early is shorter).
+/// \throw std::invalid_argument for a column outside the series or min_run < 1.
+AsymmetricFrames asymmetric_frames(const Eigen::MatrixXd& series, Eigen::Index a, Eigen::Index b,
+                                   double threshold = 0.3, int min_run = 3);
+
 }  // namespace toonface
