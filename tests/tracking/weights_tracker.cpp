@@ -315,3 +315,21 @@ TEST(Blink, ImageOpennessNearTheCalibratedValueReadsOpen) {
   options.closed_image_fraction = 1.0;  // not below the open fraction
   EXPECT_THROW(BlinkEstimator{options}, std::invalid_argument);
 }
+
+TEST(Blink, ImageOpennessOfTinyEyesFadesOut) {
+  // The same wink seen with 30 px eyes, scaled to 14 px (half trusted) and 9 px (not trusted: the lid
+  // points alone decide, and they say open).
+  BlinkEstimator blink;
+  const EyeOpenness wink{0.0, 1.0};
+  for (const auto& [scale, expected] :
+       {std::pair{1.0, 1.0}, std::pair{14.0 / 30, 0.5}, std::pair{0.3, 0.0}}) {
+    const PixelLandmarks open = eyes(0.3, 0.3) * scale;
+    blink.calibrate({open}, {}, {EyeOpenness{1.0, 1.0}});
+    const BlinkWeights w = blink.estimate(open, HeadPose{}, &wink);
+    EXPECT_NEAR(w.left, expected, 1e-9) << "scale " << scale;
+    EXPECT_EQ(w.right, 0.0) << "scale " << scale;
+  }
+  BlinkOptions bad;
+  bad.image_min_eye_px = bad.image_full_eye_px;
+  EXPECT_THROW(BlinkEstimator{bad}, std::invalid_argument);
+}

@@ -18,6 +18,8 @@ BlinkEstimator::BlinkEstimator(BlinkOptions options) : options_(options) {
   if (!(options.closed_image_fraction >= 0.0 && options.closed_image_fraction < options.open_image_fraction &&
         options.open_image_fraction <= 1.0))
     throw std::invalid_argument("blink options: need 0 <= closed_image_fraction < open_image_fraction <= 1");
+  if (!(options.image_min_eye_px >= 0.0 && options.image_min_eye_px < options.image_full_eye_px))
+    throw std::invalid_argument("blink options: need 0 <= image_min_eye_px < image_full_eye_px");
 }
 
 double BlinkEstimator::corrected_ear(const PixelLandmarks& u, const HeadPose& pose, bool left_eye) const {
@@ -67,7 +69,15 @@ BlinkWeights BlinkEstimator::estimate(const PixelLandmarks& u, const HeadPose& p
       // ones up to about a sixth: closure runs linearly between the two.
       const double open_knee = options_.open_image_fraction * open_image;
       const double closed_knee = options_.closed_image_fraction * open_image;
-      c = std::max(c, std::clamp((open_knee - seen) / std::max(open_knee - closed_knee, 1e-9), 0.0, 1.0));
+      const double image = std::clamp((open_knee - seen) / std::max(open_knee - closed_knee, 1e-9), 0.0, 1.0);
+      // An eye smaller than the model was trained on is a few blurred pixels: fade its reading out.
+      const int o = left_eye ? 42 : 36;
+      const double width = (u.row(o + 3) - u.row(o)).norm();
+      const double trust =
+          std::clamp((width - options_.image_min_eye_px) /
+                         std::max(options_.image_full_eye_px - options_.image_min_eye_px, 1e-9),
+                     0.0, 1.0);
+      c = std::max(c, trust * image);
     }
     return c;
   };

@@ -32,6 +32,12 @@ struct BlinkOptions {
   /// eye at a time: 2.6% of franck's frames showed a left/right blink difference >= 0.3.
   double open_image_fraction = 0.75;
   double closed_image_fraction = 0.15;  ///< see open_image_fraction
+  /// The image's closure counts fully for eyes at least image_full_eye_px wide (corner to corner, in
+  /// pixels), not at all at image_min_eye_px or less, in proportion between: the eye model learned on
+  /// 300-W eyes of 17 px and more (1st percentile), and on smaller ones (headtrackr's 12 px) it reads
+  /// noise. The lid points' closure always counts.
+  double image_min_eye_px = 12.0;
+  double image_full_eye_px = 16.0;
 };
 
 /// \brief How open each eye looks in the image, on a scale where 0 is a closed eye and a typical open
@@ -55,7 +61,8 @@ struct BlinkWeights {
 /// its asymmetry, small left/right differences are averaged away.
 class BlinkEstimator {
  public:
-  /// \throw std::invalid_argument unless 0 <= closed_image_fraction < open_image_fraction <= 1.
+  /// \throw std::invalid_argument unless 0 <= closed_image_fraction < open_image_fraction <= 1 and
+  /// 0 <= image_min_eye_px < image_full_eye_px.
   explicit BlinkEstimator(BlinkOptions options = {});
   /// \brief Sets each eye's open EAR to its median over frames of a relaxed face with open eyes.
   /// \throw std::invalid_argument for no frames.
