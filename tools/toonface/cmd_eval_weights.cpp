@@ -582,7 +582,7 @@ void add_eval_weights_command(CLI::App& app) {
     // On a clip without winks they are false winks.
     auto column = [&](const char* name) {
       const auto k = std::find(main_index.begin(), main_index.end(), raw.solver().find(name));
-      if (raw.solver().find(name) < 0 || k == main_index.end())
+      if (k == main_index.end())
         throw std::runtime_error("eval-weights-video: the rig has no " + std::string(name));
       return static_cast<Eigen::Index>(k - main_index.begin());
     };

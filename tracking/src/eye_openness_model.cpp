@@ -164,21 +164,29 @@ Landmarks face_placed_eyes(const Landmarks& mean, const Landmarks& u) {
   return out;
 }
 
+namespace {
+
+// The box around the six points of the eye starting at point o, grown by pad pixels on every side and
+// clipped to an image of the given size: where the synthetic eyes change the picture.
+cv::Rect eye_box(const Landmarks& u, int o, float pad, cv::Size size) {
+  float x0 = u(o, 0), x1 = x0, y0 = u(o, 1), y1 = y0;
+  for (int k = o; k < o + 6; ++k)
+    x0 = std::min(x0, u(k, 0)), x1 = std::max(x1, u(k, 0)), y0 = std::min(y0, u(k, 1)),
+    y1 = std::max(y1, u(k, 1));
+  return cv::Rect(cv::Point(static_cast<int>(x0 - pad), static_cast<int>(y0 - pad)),
+                  cv::Point(static_cast<int>(x1 + pad) + 1, static_cast<int>(y1 + pad) + 1)) &
+         cv::Rect(cv::Point(0, 0), size);
+}
+
+}  // namespace
+
 cv::Mat close_eye(const cv::Mat& image, const Landmarks& u, bool left_eye) {
   if (image.empty() || image.type() != CV_8UC1) throw std::invalid_argument("close eye: needs a grey image");
   const int o = left_eye ? 42 : 36;
   const float width = (u.row(o + 3) - u.row(o)).norm();
   cv::Mat out = image.clone();
   if (!(width > 2.f)) return out;
-  // Work in a box around the eye.
-  float x0 = u(o, 0), x1 = x0, y0 = u(o, 1), y1 = y0;
-  for (int k = o; k < o + 6; ++k)
-    x0 = std::min(x0, u(k, 0)), x1 = std::max(x1, u(k, 0)), y0 = std::min(y0, u(k, 1)),
-    y1 = std::max(y1, u(k, 1));
-  const float pad = 0.4f * width;
-  const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(x0 - pad), static_cast<int>(y0 - pad)),
-                                cv::Point(static_cast<int>(x1 + pad) + 1, static_cast<int>(y1 + pad) + 1)) &
-                       cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect box = eye_box(u, o, 0.4f * width, image.size());
   if (box.width < 4 || box.height < 4) return out;
   cv::Mat roi = out(box);
   auto at = [&](int k) {
@@ -240,12 +248,7 @@ cv::Mat squeeze_eye(const cv::Mat& image, const Landmarks& u, bool left_eye, std
   std::uniform_real_distribution<float> unit(0.f, 1.f);
   auto uniform = [&](float lo, float hi) { return lo + (hi - lo) * unit(rng); };
   // The creases go into a mask that darkens the picture, so they keep the skin's own texture.
-  const cv::Rect box =
-      cv::Rect(cv::Point(static_cast<int>(std::min(a.x(), a.x() + axis.x()) - 0.6f * width),
-                         static_cast<int>(std::min(a.y(), a.y() + axis.y()) - 0.6f * width)),
-               cv::Point(static_cast<int>(std::max(a.x(), a.x() + axis.x()) + 0.6f * width) + 1,
-                         static_cast<int>(std::max(a.y(), a.y() + axis.y()) + 0.6f * width) + 1)) &
-      cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect box = eye_box(u, o, 0.6f * width, image.size());
   if (box.width < 4 || box.height < 4) return out;
   cv::Mat mask = cv::Mat::zeros(box.size(), CV_8U);
   constexpr int kShift = 4;  // sub-pixel drawing
@@ -328,14 +331,7 @@ cv::Mat narrow_eye(const cv::Mat& image, const Landmarks& u, bool left_eye, doub
     return lid[3].y();
   };
   const float band = 0.5f * width;  // how far above and below the lids the skin follows them
-  float x0 = image.cols, y0 = image.rows, x1 = 0, y1 = 0;
-  for (int k = o; k < o + 6; ++k)
-    x0 = std::min(x0, u(k, 0)), y0 = std::min(y0, u(k, 1)), x1 = std::max(x1, u(k, 0)),
-    y1 = std::max(y1, u(k, 1));
-  const float pad = band + 0.3f * width;
-  const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(x0 - pad), static_cast<int>(y0 - pad)),
-                                cv::Point(static_cast<int>(x1 + pad) + 1, static_cast<int>(y1 + pad) + 1)) &
-                       cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect box = eye_box(u, o, band + 0.3f * width, image.size());
   if (box.width < 4 || box.height < 4) return out;
   cv::Mat map_x(box.size(), CV_32F), map_y(box.size(), CV_32F);
   const auto f = static_cast<float>(factor);

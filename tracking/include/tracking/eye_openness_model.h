@@ -95,7 +95,7 @@ cv::Mat close_eye(const cv::Mat& image, const Landmarks& landmarks, bool left_ey
 /// \brief \p image (grey) with the eye of \p landmarks squeezed shut, as in a wink: closed as by
 /// close_eye(), then darkened along one to three lid folds above the lash line, up to two below it and
 /// up to three crow's feet at the outer corner, their number, place and depth drawn from \p rng. Only
-/// the neighbourhood of the eye (0.6 eye widths around its corners) changes.
+/// the neighbourhood of the eye (0.6 eye widths around its points) changes.
 /// \throw std::invalid_argument for an empty or non-grey image.
 cv::Mat squeeze_eye(const cv::Mat& image, const Landmarks& landmarks, bool left_eye, std::mt19937& rng);
 
