@@ -232,51 +232,6 @@ Points vertex_normals(const Points& positions, const Triangles& triangles) {
   return normals;
 }
 
-void welded_vertex_normals(const PointsF& positions, const Triangles& triangles, const std::vector<int>& weld,
-                           PointsF& normals) {
-  const Eigen::Index n = positions.rows();
-  if (static_cast<Eigen::Index>(weld.size()) != n)
-    throw std::invalid_argument("weld map has " + std::to_string(weld.size()) + " entries for " +
-                                std::to_string(n) + " vertices");
-  for (Eigen::Index v = 0; v < n; ++v) {
-    const int r = weld[size_t(v)];
-    if (r < 0 || r > v || weld[size_t(r)] != r)
-      throw std::invalid_argument("weld map entry " + std::to_string(v) + " -> " + std::to_string(r) +
-                                  " is not a first vertex of its group");
-  }
-  // Plain float arithmetic in a fixed order (face by face, a b c): the same input gives the same bits.
-  normals.resize(n, 3);
-  normals.setZero();
-  const float* p = positions.data();
-  float* out = normals.data();  // the sums sit on each group's representative until normalized
-  for (Eigen::Index t = 0; t < triangles.rows(); ++t) {
-    const size_t a = size_t(triangles(t, 0)), b = size_t(triangles(t, 1)), c = size_t(triangles(t, 2));
-    const float e1[3] = {p[3 * b] - p[3 * a], p[3 * b + 1] - p[3 * a + 1], p[3 * b + 2] - p[3 * a + 2]};
-    const float e2[3] = {p[3 * c] - p[3 * a], p[3 * c + 1] - p[3 * a + 1], p[3 * c + 2] - p[3 * a + 2]};
-    const float f[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                        e1[0] * e2[1] - e1[1] * e2[0]};  // length = 2 * area: area weighting
-    for (size_t v : {a, b, c}) {
-      float* s = out + 3 * size_t(weld[v]);
-      s[0] += f[0];
-      s[1] += f[1];
-      s[2] += f[2];
-    }
-  }
-  // Representatives come first in their groups: normalize them in place, copy them to the others.
-  for (Eigen::Index v = 0; v < n; ++v) {
-    float* s = out + 3 * size_t(v);
-    const size_t r = size_t(weld[size_t(v)]);
-    if (r != size_t(v)) {
-      const float* u = out + 3 * r;
-      s[0] = u[0], s[1] = u[1], s[2] = u[2];
-      continue;
-    }
-    const float length = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    const float inv = length > 0 ? 1.f / length : 0.f;
-    s[0] *= inv, s[1] *= inv, s[2] *= inv;
-  }
-}
-
 Eigen::VectorXd triangle_areas(const Points& positions, const Triangles& triangles) {
   Eigen::VectorXd areas(triangles.rows());
   for (Eigen::Index t = 0; t < triangles.rows(); ++t) {

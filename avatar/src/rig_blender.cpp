@@ -31,7 +31,8 @@ RigBlender::RigBlender(const BlendshapeRig& rig, double sparsity) : rig_name_(ri
   // Exact welding: a seam's copies of a vertex share its position bit for bit, in every shape.
   weld_ = weld_map(p0, 0.0);
   triangles_ = rig.neutral.triangles;
-  welded_vertex_normals(positions_, triangles_, weld_, normals_);
+  welded_normals_ = WeldedNormals(triangles_, weld_);
+  welded_normals_.compute(positions_, normals_);
 }
 
 void RigBlender::set_identity(const Eigen::VectorXd& identity) {
@@ -55,6 +56,7 @@ void RigBlender::set_triangles(Triangles triangles) {
   if (triangles.size() > 0 && (triangles.minCoeff() < 0 || triangles.maxCoeff() >= vertex_count()))
     throw std::invalid_argument("rig '" + rig_name_ + "': a triangle index is outside [0, " +
                                 std::to_string(vertex_count()) + ")");
+  welded_normals_ = WeldedNormals(triangles, weld_);
   triangles_ = std::move(triangles);
 }
 
@@ -80,7 +82,7 @@ void RigBlender::blend(const Eigen::VectorXd& weights) {
     }
     last_applied_offsets_ += static_cast<long>(s.vertices.size());
   }
-  welded_vertex_normals(positions_, triangles_, weld_, normals_);
+  welded_normals_.compute(positions_, normals_);
 }
 
 }  // namespace toonface

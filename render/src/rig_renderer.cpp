@@ -128,8 +128,12 @@ void RigRenderer::set_identity(const Eigen::VectorXd& identity) {
 void RigRenderer::blend(const Eigen::VectorXd& weights) {
   blender_.blend(weights);
   const PointsF& positions = blender_.positions();
-  box_min_ = positions.colwise().minCoeff().transpose();
-  box_max_ = positions.colwise().maxCoeff().transpose();
+  // One pass over the rows (Eigen's column reductions of a row-major matrix stride through memory).
+  box_min_ = box_max_ = positions.row(0).transpose();
+  for (Eigen::Index v = 1; v < positions.rows(); ++v) {
+    box_min_ = box_min_.cwiseMin(positions.row(v).transpose());
+    box_max_ = box_max_.cwiseMax(positions.row(v).transpose());
+  }
   backend_->set_vertices(positions, blender_.normals());
 }
 

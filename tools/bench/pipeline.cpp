@@ -63,15 +63,18 @@ void BM_Pipeline(benchmark::State& state) {
   double decode = 0, track = 0, solve = 0, render = 0, cpu = 0, wall = 0;
   long frames = 0, tracked = 0;
   for (auto _ : state) {
-    const double cpu0 = process_cpu_ms();
-    const auto t0 = Clock::now();
+    double cpu0 = process_cpu_ms();
+    auto t0 = Clock::now();
     if (!run->loop().step(*feed)) {
       state.PauseTiming();
       const LoopResult& r = run->loop().result();
       decode += r.stages.total("decode"), track += r.stages.total("track"), solve += r.stages.total("solve");
       render += r.stages.total("render"), tracked += r.tracked;
+      wall += ms_since(t0);  // the set-up of the next stream is not a frame's cost
+      cpu += process_cpu_ms() - cpu0;
       restart();
       state.ResumeTiming();
+      cpu0 = process_cpu_ms(), t0 = Clock::now();
       run->loop().step(*feed);
     }
     wall += ms_since(t0);

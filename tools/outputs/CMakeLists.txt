@@ -1,5 +1,4 @@
-# Outputs to other apps: VMC protocol (OSC over UDP, liblo), the V4L2 virtual camera, raw video.
+# Outputs to other apps: VMC protocol (OSC over UDP), the V4L2 virtual camera, raw video.
 toonface_library(toonface_outputs outputs)
-pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 target_link_libraries(toonface_outputs PUBLIC toonface_avatar toonface_capture opencv_core Eigen3::Eigen
-                      PRIVATE opencv_imgproc PkgConfig::LIBLO)
+                      PRIVATE opencv_imgproc)

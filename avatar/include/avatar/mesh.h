@@ -75,15 +75,6 @@ Mesh submesh(const Mesh& mesh, const std::vector<int>& vertices, std::vector<int
 /// \brief Per-vertex unit normals (area-weighted face normals); zero for isolated vertices.
 Points vertex_normals(const Points& positions, const Triangles& triangles);
 
-/// \brief Per-vertex unit normals smooth across seams, in single precision: the area-weighted face
-/// normals of \p triangles (summed in their order) summed over each weld group of \p weld (as
-/// weld_map() gives it), so that every vertex of a group gets the group's normal; zero where the sum is
-/// zero. \p normals is resized to positions.rows() (no allocation when it has that size already).
-/// \pre triangle indices in [0, positions.rows()).
-/// \throw std::invalid_argument if weld has another size or breaks weld_map()'s ensures.
-void welded_vertex_normals(const PointsF& positions, const Triangles& triangles, const std::vector<int>& weld,
-                           PointsF& normals);
-
 /// \brief Triangle areas.
 Eigen::VectorXd triangle_areas(const Points& positions, const Triangles& triangles);
 

@@ -4,6 +4,7 @@
 
 #include <avatar/mesh.h>
 #include <avatar/rig.h>
+#include <avatar/welded_normals.h>
 
 #include <string>
 #include <vector>
@@ -21,7 +22,7 @@ namespace toonface {
 /// Ensures: blend() reads only the shapes whose weight is non-zero in float (a shape with weight 0 costs
 /// nothing) and costs O(vertices + triangles + the vertices those shapes move); its positions equal
 /// evaluate(identity, weights) up to the dropped offsets (sparsity * diagonal * |weight| per shape) and
-/// float rounding; the vertices of a weld group get one normal (welded_vertex_normals()). The same
+/// float rounding; the vertices of a weld group get one normal (WeldedNormals). The same
 /// input gives the same bits.
 class RigBlender {
  public:
@@ -75,6 +76,7 @@ class RigBlender {
   std::vector<SparseShape> identities_;
   std::vector<int> weld_;
   Triangles triangles_;
+  WeldedNormals welded_normals_;  // of triangles_ and weld_
   long last_applied_offsets_ = 0;
 };
 

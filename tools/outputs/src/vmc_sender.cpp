@@ -1,11 +1,15 @@
 #include "outputs/vmc_sender.h"
 
+#include "osc_bundle_layout.h"
+
 #include <arpa/inet.h>
-#include <lo/lo.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -14,9 +18,6 @@
 namespace toonface {
 
 namespace {
-
-constexpr std::size_t kBundleHeader = 16;  // "#bundle\0" and the timetag
-constexpr std::size_t kElementSize = 4;    // each element's int32 size
 
 std::string resolve_ipv4(const std::string& host) {
   addrinfo hints{};
@@ -45,24 +46,25 @@ void check_options(const VmcSenderOptions& o) {
     if (!std::isfinite(v)) throw std::invalid_argument("VMC bone rest position is not finite");
 }
 
-struct Outgoing {
-  const char* path;
-  lo_message message;
-  std::size_t size;  // serialised, without the bundle element's size field
-};
-
 }  // namespace
 
+// The frame's numbers, in the layout's slots (see VmcSender's contract for the messages).
+struct Slots {
+  std::size_t status = 0, time = 0, neck = 0, head = 0, arkit = 0, vrm = 0;
+};
+
 struct VmcSender::Impl {
-  lo_address address = nullptr;
+  int fd = -1;
+  sockaddr_in to{};
   std::string ip;
   int port = 0;
   VmcSenderOptions options;
   VmcSenderStats stats;
-  std::vector<Outgoing> outgoing;  // reused between frames
+  osc::BundleLayout layout{1500};
+  Slots slots;
 
   ~Impl() {
-    if (address) lo_address_free(address);
+    if (fd >= 0) ::close(fd);
   }
 
   double finite(double v) {
@@ -71,38 +73,50 @@ struct VmcSender::Impl {
     return 0.0;
   }
 
-  void add(const char* path, lo_message m) { outgoing.push_back({path, m, lo_message_length(m, path)}); }
-
-  void add_transform(const char* path, const char* name, const std::array<double, 3>& p,
-                     const UnityQuaternion& q) {
-    lo_message m = lo_message_new();
-    lo_message_add_string(m, name);
-    for (double v : {p[0], p[1], p[2], q.x, q.y, q.z, q.w}) lo_message_add_float(m, static_cast<float>(v));
-    add(path, m);
+  // Lays the frame's messages out once; a frame then only writes its numbers.
+  void lay_out() {
+    const VmcSenderOptions& o = options;
+    layout = osc::BundleLayout(static_cast<std::size_t>(o.max_packet_bytes));
+    const std::size_t ok = layout.add("/VMC/Ext/OK", "iiii");
+    layout.set_int(ok, 1);      // loaded
+    layout.set_int(ok + 1, 3);  // calibrated
+    layout.set_int(ok + 2, 0);  // normal mode
+    slots.status = ok + 3;
+    slots.time = layout.add("/VMC/Ext/T", "f");
+    const std::size_t root = layout.add("/VMC/Ext/Root/Pos", "sfffffff", {"root"});
+    layout.set_float(root + 6, 1.f);  // at rest: the identity quaternion's w
+    slots.neck = layout.add("/VMC/Ext/Bone/Pos", "sfffffff", {"Neck"});
+    slots.head = layout.add("/VMC/Ext/Bone/Pos", "sfffffff", {"Head"});
+    for (int k = 0; k < 3; ++k) {
+      layout.set_float(slots.neck + k, static_cast<float>(o.neck_position[size_t(k)]));
+      layout.set_float(slots.head + k, static_cast<float>(o.head_position[size_t(k)]));
+    }
+    slots.arkit = slots.vrm = layout.slot_count();
+    if (o.names != VmcNames::vrm)
+      for (const std::string& name : perfect_sync_names()) layout.add("/VMC/Ext/Blend/Val", "sf", {name});
+    slots.vrm = layout.slot_count();
+    if (o.names != VmcNames::arkit)
+      for (const std::string& name : vrm_preset_names()) layout.add("/VMC/Ext/Blend/Val", "sf", {name});
+    layout.add("/VMC/Ext/Blend/Apply", "");
   }
 
-  void add_value(const std::string& name, double value) {
-    lo_message m = lo_message_new();
-    lo_message_add_string(m, name.c_str());
-    lo_message_add_float(m, static_cast<float>(value));
-    add("/VMC/Ext/Blend/Val", m);
+  void set_rotation(std::size_t bone, const UnityQuaternion& q) {
+    const double v[4] = {q.x, q.y, q.z, q.w};
+    for (int k = 0; k < 4; ++k) layout.set_float(bone + 3 + size_t(k), static_cast<float>(v[k]));
   }
 
-  bool flush(lo_bundle b, std::size_t size) {
-    const int sent = lo_send_bundle(address, b);
-    lo_bundle_free_recursive(b);  // frees its messages too
-    if (sent >= 0 && static_cast<std::size_t>(sent) == size) {
+  bool send(const std::vector<std::uint8_t>& datagram) {
+    // Never blocks the frame loop: a full socket buffer is a counted error, like any other.
+    const ssize_t sent = ::sendto(fd, datagram.data(), datagram.size(), MSG_DONTWAIT | MSG_NOSIGNAL,
+                                  reinterpret_cast<const sockaddr*>(&to), sizeof(to));
+    if (sent == static_cast<ssize_t>(datagram.size())) {
       ++stats.packets;
-      stats.bytes += size;
+      stats.bytes += datagram.size();
       return true;
     }
     ++stats.send_errors;
-    const int e = lo_address_errno(address);
-    const char* text = lo_address_errstr(address);
-    stats.last_error = "VMC send to " + ip + ":" + std::to_string(port) + " failed: " +
-                       (text && *text ? std::string(text)
-                        : e           ? std::string(std::strerror(e))
-                                      : "short send");
+    stats.last_error = "VMC send to " + ip + ":" + std::to_string(port) +
+                       " failed: " + (sent < 0 ? std::string(std::strerror(errno)) : "short send");
     return false;
   }
 };
@@ -112,12 +126,18 @@ VmcSender::VmcSender(const std::string& host, int port, VmcSenderOptions options
   if (port < 1 || port > 65535)
     throw std::invalid_argument("VMC port " + std::to_string(port) + " is not in 1-65535");
   check_options(options);
-  impl_->ip = resolve_ipv4(host);
-  impl_->port = port;
-  impl_->options = options;
-  impl_->address = lo_address_new_with_proto(LO_UDP, impl_->ip.c_str(), std::to_string(port).c_str());
-  if (!impl_->address)
-    throw std::invalid_argument("VMC: liblo cannot address " + impl_->ip + ":" + std::to_string(port));
+  Impl& s = *impl_;
+  s.ip = resolve_ipv4(host);
+  s.port = port;
+  s.options = options;
+  s.to.sin_family = AF_INET;
+  s.to.sin_port = htons(static_cast<std::uint16_t>(port));
+  ::inet_pton(AF_INET, s.ip.c_str(), &s.to.sin_addr);
+  // Unconnected: a receiver that is not up yet (ICMP port unreachable) is not an error of later sends.
+  s.fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (s.fd < 0)
+    throw std::runtime_error(std::string("VMC: cannot open a UDP socket: ") + std::strerror(errno));
+  s.lay_out();
 }
 
 VmcSender::~VmcSender() = default;
@@ -126,54 +146,28 @@ VmcSender& VmcSender::operator=(VmcSender&&) noexcept = default;
 
 bool VmcSender::send(const VmcFrame& frame) {
   Impl& s = *impl_;
-  const VmcSenderOptions& o = s.options;
   ++s.stats.frames;
-  s.outgoing.clear();
-
-  lo_message ok = lo_message_new();
-  for (int v : {1, 3, 0, frame.tracked ? 1 : 0}) lo_message_add_int32(ok, v);  // loaded, calibrated, normal
-  s.add("/VMC/Ext/OK", ok);
-  lo_message t = lo_message_new();
-  lo_message_add_float(t, static_cast<float>(s.finite(frame.time)));
-  s.add("/VMC/Ext/T", t);
-
-  s.add_transform("/VMC/Ext/Root/Pos", "root", {0.0, 0.0, 0.0}, UnityQuaternion{});
+  s.layout.set_int(s.slots.status, frame.tracked ? 1 : 0);
+  s.layout.set_float(s.slots.time, static_cast<float>(s.finite(frame.time)));
   const UnityQuaternion q =
       unity_from_head_rotation(s.finite(frame.yaw), s.finite(frame.pitch), s.finite(frame.roll));
-  s.add_transform("/VMC/Ext/Bone/Pos", "Neck", o.neck_position, fraction(q, o.neck_share));
-  s.add_transform("/VMC/Ext/Bone/Pos", "Head", o.head_position, fraction(q, 1.0 - o.neck_share));
+  s.set_rotation(s.slots.neck, fraction(q, s.options.neck_share));
+  s.set_rotation(s.slots.head, fraction(q, 1.0 - s.options.neck_share));
 
   ArkitWeights w = frame.weights;
   for (double& v : w) v = std::clamp(s.finite(v), 0.0, 1.0);
-  if (o.names != VmcNames::vrm)
+  // Each Blend/Val message has one number: its slot follows the last one's.
+  if (s.options.names != VmcNames::vrm)
     for (int i = 0; i < kArkitCount; ++i)
-      s.add_value(perfect_sync_names()[static_cast<std::size_t>(i)], w[static_cast<std::size_t>(i)]);
-  if (o.names != VmcNames::arkit) {
+      s.layout.set_float(s.slots.arkit + size_t(i), static_cast<float>(w[size_t(i)]));
+  if (s.options.names != VmcNames::arkit) {
     const VrmWeights v = vrm_from_arkit(w);
     for (int i = 0; i < kVrmPresetCount; ++i)
-      s.add_value(vrm_preset_names()[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(i)]);
+      s.layout.set_float(s.slots.vrm + size_t(i), static_cast<float>(v[size_t(i)]));
   }
-  s.add("/VMC/Ext/Blend/Apply", lo_message_new());
-
-  // Greedy packing in order: a bundle takes messages until the next would pass max_packet_bytes.
   bool all_sent = true;
-  const std::size_t limit = static_cast<std::size_t>(o.max_packet_bytes);
-  lo_bundle b = nullptr;
-  std::size_t size = 0;
-  for (const Outgoing& m : s.outgoing) {
-    if (b && size + kElementSize + m.size > limit) {
-      all_sent = s.flush(b, size) && all_sent;
-      b = nullptr;
-    }
-    if (!b) {
-      b = lo_bundle_new(LO_TT_IMMEDIATE);
-      size = kBundleHeader;
-    }
-    lo_bundle_add_message(b, m.path, m.message);
-    size += kElementSize + m.size;
-  }
-  if (b) all_sent = s.flush(b, size) && all_sent;
-  s.outgoing.clear();
+  for (const std::vector<std::uint8_t>& datagram : s.layout.datagrams())
+    all_sent = s.send(datagram) && all_sent;
   return all_sent;
 }
 

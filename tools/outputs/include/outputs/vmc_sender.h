@@ -1,7 +1,7 @@
 #pragma once
 /// \file vmc_sender.h
 /// \brief Sends face tracking to VTuber apps (VSeeFace, VNyan, Warudo, VMagicMirror, ...) over the VMC
-/// protocol: OSC bundles over UDP (liblo), as a VMC "Performer" sends them to a "Marionette".
+/// protocol: OSC bundles over UDP, as a VMC "Performer" sends them to a "Marionette".
 
 #include "outputs/vmc_blendshapes.h"
 #include "outputs/vmc_frame.h"
@@ -39,7 +39,8 @@ struct VmcSenderStats {
   std::string last_error;         ///< the last send error, one line ("" when none)
 };
 
-/// \brief A VMC sender: one liblo UDP address (its socket) and the frame encoding.
+/// \brief A VMC sender: one UDP socket, its target and the frame's datagrams, laid out once (a frame
+/// writes its numbers into them: no allocation, no encoding per frame).
 ///
 /// Each send() sends, split over bundles of at most max_packet_bytes (in this order, Apply last):
 /// /VMC/Ext/OK 1 3 0 status (loaded, calibrated, normal mode, tracking status 1 tracked / 0 lost),
@@ -51,12 +52,14 @@ struct VmcSenderStats {
 /// relax_frames and keeps the last pose). The sender adds no smoothing of its own.
 /// Requires: nothing of the receiver (UDP: a missing receiver is not an error here, at most a counted
 /// send error). Ensures: weights sent in [0, 1] (clamped; NaN sent as 0), unit quaternions, every
-/// datagram <= max_packet_bytes; a failed datagram is counted in stats(), never thrown. Not thread-safe.
+/// datagram <= max_packet_bytes; send() never blocks (a full socket buffer is a counted send error); a
+/// failed datagram is counted in stats(), never thrown. Not thread-safe.
 class VmcSender {
  public:
   /// \brief Targets \p host (a name or IPv4 address, resolved once here) at UDP \p port.
   /// \throw std::invalid_argument for a port outside 1-65535, a host that does not resolve to an IPv4
-  /// address, or options out of range (each naming the value).
+  /// address, or options out of range (each naming the value); std::runtime_error if no UDP socket
+  /// can be opened.
   explicit VmcSender(const std::string& host = "127.0.0.1", int port = 39539, VmcSenderOptions options = {});
   ~VmcSender();
   VmcSender(VmcSender&&) noexcept;
