@@ -1,5 +1,7 @@
 #include "avatar/arkit.h"
 
+#include <cctype>
+
 #include <stdexcept>
 
 namespace toonface {
@@ -40,6 +42,32 @@ int arkit_index(std::string_view arkit_name) {
   const auto& names = arkit_names();
   for (int i = 0; i < kArkitCount; ++i)
     if (names[static_cast<std::size_t>(i)] == arkit_name) return i;
+  return -1;
+}
+
+int arkit_index_any_spelling(std::string_view name) {
+  if (const size_t cut = name.find_last_of(".:"); cut != std::string_view::npos) name.remove_prefix(cut + 1);
+  const auto folded = [](std::string_view s) {  // lower case, without _ and -, _L / _R as left / right
+    std::string out;
+    for (size_t i = 0; i < s.size(); ++i) {
+      const char c = static_cast<char>(std::tolower(static_cast<unsigned char>(s[i])));
+      const bool last_side = i + 2 == s.size() && (c == '_' || c == '-');
+      if (last_side) {
+        const char side = static_cast<char>(std::tolower(static_cast<unsigned char>(s[i + 1])));
+        if (side == 'l' || side == 'r') {
+          out += side == 'l' ? "left" : "right";
+          break;
+        }
+      }
+      if (c != '_' && c != '-') out += c;
+    }
+    return out;
+  };
+  const std::string key = folded(name);
+  if (key.empty()) return -1;
+  const auto& names = arkit_names();
+  for (int i = 0; i < kArkitCount; ++i)
+    if (folded(names[static_cast<std::size_t>(i)]) == key) return i;
   return -1;
 }
 

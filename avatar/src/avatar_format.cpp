@@ -14,17 +14,7 @@
 // tinygltf's implementation lives here; stb_image and stb_image_write are implemented in rig.cpp and
 // preview.cpp, so only their declarations are included.
 #define TINYGLTF_IMPLEMENTATION
-#define TINYGLTF_NO_EXTERNAL_IMAGE
-#define TINYGLTF_NO_INCLUDE_JSON  // nlohmann/json.hpp is already included above
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#endif
-#include <tiny_gltf.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
+#include "tiny_gltf_include.h"
 
 namespace fs = std::filesystem;
 

@@ -29,6 +29,12 @@ std::string live_link_column(int index);
 /// \brief Index of an ARKit name ("jawOpen") in arkit_names(), or -1.
 int arkit_index(std::string_view arkit_name);
 
+/// \brief Index of an ARKit shape written in any common spelling, or -1: the ARKit name in any letter
+/// case ("jawOpen", "JawOpen" as perfect sync writes it), with _L / _R for Left / Right
+/// ("eyeBlink_L"), underscores or dashes anywhere, and a prefix up to the last '.' or ':'
+/// ("Blendshape.eyeBlinkLeft", "blendShape1.jawOpen", "ARKit:mouthSmileLeft") ignored.
+int arkit_index_any_spelling(std::string_view name);
+
 /// \brief The ARKit name of an ICT-style expression name: "eyeBlink_L" -> "eyeBlinkLeft",
 /// "browInnerUp_L" and "browInnerUp_R" -> "browInnerUp", "cheekPuff_L/R" -> "cheekPuff", "jawOpen" ->
 /// "jawOpen". A name that already is an ARKit name maps to itself. Returns "" for names with no ARKit

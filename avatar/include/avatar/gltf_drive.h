@@ -1,0 +1,44 @@
+#pragma once
+/// \file gltf_drive.h
+/// \brief How the tracker's outputs (52 ARKit weights, head pose, gaze) reach a glTF / VRM avatar.
+
+#include <avatar/arkit.h>
+#include <avatar/gltf_scene.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace toonface {
+
+/// \brief One morph target of one mesh.
+struct GltfMorphRef {
+  int mesh = -1;
+  int target = -1;
+  bool operator==(const GltfMorphRef&) const = default;
+};
+
+/// \brief Where each tracker output goes on an avatar.
+///
+/// Represents: per ARKit shape, every morph target named as that shape in any spelling
+/// (arkit_index_any_spelling()) on every mesh (a name on the head, teeth and eyes drives all three); the
+/// VRM preset expressions that stand in for ARKit shapes on avatars without them; the head, neck and eye
+/// bones; and the morph targets nothing drives.
+struct GltfDriveMap {
+  std::array<std::vector<GltfMorphRef>, kArkitCount> arkit;
+  int arkit_shapes_found = 0;  ///< ARKit shapes with at least one morph target
+  /// "arkit" (perfect sync: >= 10 ARKit shapes), "vrm" (VRM presets), or "pose" (no expressions: the
+  /// head pose only)
+  std::string mode;
+  std::vector<int> vrm_presets;  ///< indices in GltfScene::expressions driven in "vrm" mode
+  std::vector<GltfMorphRef> undriven;
+};
+
+/// \brief The drive map of \p scene (see GltfDriveMap).
+GltfDriveMap map_tracker_outputs(const GltfScene& scene);
+
+/// \brief The VRM 1.0 preset names toonface derives from ARKit weights: blink, blinkLeft, blinkRight,
+/// aa, ih, ou, ee, oh, happy, angry, sad, relaxed, surprised, lookUp, lookDown, lookLeft, lookRight.
+const std::vector<std::string>& driven_vrm_presets();
+
+}  // namespace toonface

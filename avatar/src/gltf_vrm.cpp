@@ -1,0 +1,226 @@
+#include "gltf_vrm.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+namespace toonface::gltf {
+
+namespace {
+
+using nlohmann::json;
+
+// Type-checked look-ups: a value of the wrong type counts as absent (a broken file gives warnings, not
+// exceptions from deep inside the JSON library).
+const json& member(const json& j, const char* key) {
+  static const json none;
+  if (!j.is_object()) return none;
+  auto it = j.find(key);
+  return it == j.end() ? none : *it;
+}
+int int_of(const json& j, const char* key, int fallback = -1) {
+  const json& v = member(j, key);
+  if (!v.is_number()) return fallback;
+  const double d = v.get<double>();
+  return std::isfinite(d) && d >= -1e9 && d <= 1e9 ? static_cast<int>(d) : fallback;
+}
+double double_of(const json& j, const char* key, double fallback) {
+  const json& v = member(j, key);
+  return v.is_number() && std::isfinite(v.get<double>()) ? v.get<double>() : fallback;
+}
+std::string string_of(const json& j, const char* key, const std::string& fallback = "") {
+  const json& v = member(j, key);
+  return v.is_string() ? v.get<std::string>() : fallback;
+}
+bool bool_of(const json& j, const char* key) {
+  const json& v = member(j, key);
+  return v.is_boolean() && v.get<bool>();
+}
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return s;
+}
+
+// VRM 0.x preset names as VRM 1.0 calls them.
+std::string preset_name_1_0(const std::string& vrm0) {
+  static const std::map<std::string, std::string> names = {{"a", "aa"},
+                                                           {"i", "ih"},
+                                                           {"u", "ou"},
+                                                           {"e", "ee"},
+                                                           {"o", "oh"},
+                                                           {"blink", "blink"},
+                                                           {"blink_l", "blinkLeft"},
+                                                           {"blink_r", "blinkRight"},
+                                                           {"joy", "happy"},
+                                                           {"angry", "angry"},
+                                                           {"sorrow", "sad"},
+                                                           {"fun", "relaxed"},
+                                                           {"lookup", "lookUp"},
+                                                           {"lookdown", "lookDown"},
+                                                           {"lookleft", "lookLeft"},
+                                                           {"lookright", "lookRight"},
+                                                           {"neutral", "neutral"}};
+  auto it = names.find(lower(vrm0));
+  return it == names.end() ? "" : it->second;
+}
+
+int node_index(const json& j, const GltfScene& scene) {
+  const int n = int_of(j, "node");
+  return n >= 0 && n < static_cast<int>(scene.nodes.size()) ? n : -1;
+}
+
+void add_bind(VrmExpression& e, int mesh, int target, double weight, GltfScene& scene) {
+  if (mesh < 0 || mesh >= static_cast<int>(scene.meshes.size()) || target < 0 ||
+      target >= static_cast<int>(scene.meshes[std::size_t(mesh)].target_names.size())) {
+    scene.warnings.push_back("VRM expression '" + e.name +
+                             "': a bind to a morph target that does not exist, dropped");
+    return;
+  }
+  e.binds.push_back({mesh, target, std::clamp(weight, 0.0, 1.0)});
+}
+
+void read_vrm1(const json& vrm, GltfScene& scene) {
+  scene.vrm = "1.0";
+  const json& bones = member(member(vrm, "humanoid"), "humanBones");
+  scene.bones.head = node_index(member(bones, "head"), scene);
+  scene.bones.neck = node_index(member(bones, "neck"), scene);
+  scene.bones.left_eye = node_index(member(bones, "leftEye"), scene);
+  scene.bones.right_eye = node_index(member(bones, "rightEye"), scene);
+  scene.bones.source = "VRMC_vrm";
+  scene.look_at_type = string_of(member(vrm, "lookAt"), "type");
+  const json& expressions = member(vrm, "expressions");
+  for (const char* group : {"preset", "custom"}) {
+    const json& g = member(expressions, group);
+    if (!g.is_object()) continue;
+    for (auto it = g.begin(); it != g.end(); ++it) {
+      VrmExpression e;
+      e.name = it.key();
+      e.preset = std::strcmp(group, "preset") == 0;
+      e.is_binary = bool_of(*it, "isBinary");
+      e.override_blink = string_of(*it, "overrideBlink", "none");
+      e.override_look_at = string_of(*it, "overrideLookAt", "none");
+      e.override_mouth = string_of(*it, "overrideMouth", "none");
+      const json& binds = member(*it, "morphTargetBinds");
+      if (binds.is_array())
+        for (const json& b : binds) {
+          const int node = node_index(b, scene);
+          add_bind(e, node >= 0 ? scene.nodes[std::size_t(node)].mesh : -1, int_of(b, "index"),
+                   double_of(b, "weight", 1.0), scene);
+        }
+      const json& colours = member(*it, "materialColorBinds");
+      const json& transforms = member(*it, "textureTransformBinds");
+      e.material_color_binds = colours.is_array() ? static_cast<int>(colours.size()) : 0;
+      e.texture_transform_binds = transforms.is_array() ? static_cast<int>(transforms.size()) : 0;
+      scene.expressions.push_back(std::move(e));
+    }
+  }
+}
+
+void read_vrm0(const json& vrm, GltfScene& scene) {
+  scene.vrm = "0.x";
+  const json& bones = member(member(vrm, "humanoid"), "humanBones");
+  if (bones.is_array())
+    for (const json& b : bones) {
+      const std::string bone = string_of(b, "bone");
+      const int node = node_index(b, scene);
+      if (bone == "head") scene.bones.head = node;
+      if (bone == "neck") scene.bones.neck = node;
+      if (bone == "leftEye") scene.bones.left_eye = node;
+      if (bone == "rightEye") scene.bones.right_eye = node;
+    }
+  scene.bones.source = "VRM";
+  const std::string look = lower(string_of(member(vrm, "firstPerson"), "lookAtTypeName"));
+  scene.look_at_type = look == "bone" ? "bone" : look == "blendshape" ? "expression" : "";
+  const json& groups = member(member(vrm, "blendShapeMaster"), "blendShapeGroups");
+  if (!groups.is_array()) return;
+  for (const json& g : groups) {
+    VrmExpression e;
+    const std::string preset = preset_name_1_0(string_of(g, "presetName"));
+    e.preset = !preset.empty() && preset != "neutral";
+    e.name = e.preset ? preset : string_of(g, "name", "unnamed");
+    e.is_binary = bool_of(g, "isBinary");
+    const json& binds = member(g, "binds");
+    if (binds.is_array())
+      for (const json& b : binds)
+        add_bind(e, int_of(b, "mesh"), int_of(b, "index"), double_of(b, "weight", 100.0) / 100.0, scene);
+    const json& values = member(g, "materialValues");
+    e.material_color_binds = values.is_array() ? static_cast<int>(values.size()) : 0;
+    scene.expressions.push_back(std::move(e));
+  }
+}
+
+}  // namespace
+
+json json_chunk(const std::vector<std::uint8_t>& bytes, bool binary, const std::string& name) {
+  const auto u32 = [&](std::size_t at) {
+    std::uint32_t v;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return v;  // little-endian, as glTF and this machine are
+  };
+  std::size_t begin = 0, length = bytes.size();
+  if (binary) {
+    if (bytes.size() < 20) throw std::runtime_error("cannot read '" + name + "' as glTF: truncated header");
+    if (u32(4) != 2)
+      throw std::runtime_error("cannot read '" + name + "' as glTF: version " + std::to_string(u32(4)) +
+                               ", not 2");
+    if (u32(8) > bytes.size())
+      throw std::runtime_error("cannot read '" + name + "' as glTF: truncated (the header says " +
+                               std::to_string(u32(8)) + " bytes)");
+    length = u32(12);
+    if (u32(16) != 0x4E4F534A || length > bytes.size() - 20)
+      throw std::runtime_error("cannot read '" + name +
+                               "' as glTF: the first chunk is not a whole JSON chunk");
+    begin = 20;
+  }
+  json j = json::parse(bytes.begin() + static_cast<std::ptrdiff_t>(begin),
+                       bytes.begin() + static_cast<std::ptrdiff_t>(begin + length), nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw std::runtime_error("cannot read '" + name + "' as glTF: its JSON is malformed");
+  return j;
+}
+
+void read_extension_lists(const json& j, GltfScene& scene) {
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    const json& list = member(j, key);
+    if (!list.is_array()) continue;
+    for (const json& e : list)
+      if (e.is_string())
+        (std::strcmp(key, "extensionsUsed") == 0 ? scene.extensions_used : scene.extensions_required)
+            .push_back(e.get<std::string>());
+  }
+}
+
+std::vector<std::string> target_names(const json& j, std::size_t mesh) {
+  std::vector<std::string> out;
+  const json& meshes = member(j, "meshes");
+  if (!meshes.is_array() || mesh >= meshes.size()) return out;
+  const json& names = member(member(meshes[mesh], "extras"), "targetNames");
+  if (names.is_array())
+    for (const json& n : names) out.push_back(n.is_string() ? n.get<std::string>() : "");
+  return out;
+}
+
+void read_vrm(const json& j, GltfScene& scene) {
+  const json& extensions = member(j, "extensions");
+  if (const json& vrm1 = member(extensions, "VRMC_vrm"); vrm1.is_object())
+    read_vrm1(vrm1, scene);
+  else if (const json& vrm0 = member(extensions, "VRM"); vrm0.is_object())
+    read_vrm0(vrm0, scene);
+  if (scene.bones.head >= 0) return;
+  // Plain glTF (Ready Player Me, Avaturn, Blender): the bones by their usual names.
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
+    const std::string n = lower(scene.nodes[i].name);
+    int* slot = n == "head"                                       ? &scene.bones.head
+                : n == "neck"                                     ? &scene.bones.neck
+                : n == "lefteye" || n == "eye_l" || n == "eye.l"  ? &scene.bones.left_eye
+                : n == "righteye" || n == "eye_r" || n == "eye.r" ? &scene.bones.right_eye
+                                                                  : nullptr;
+    if (slot && *slot < 0) *slot = static_cast<int>(i);
+  }
+  if (scene.bones.head >= 0) scene.bones.source = "names";
+}
+
+}  // namespace toonface::gltf

@@ -1,0 +1,52 @@
+// `toonface avatar-info`: the summary and report of a user's avatar (a seed VRM of the fuzz corpus, and
+// Ready Player Me's glb where ../shared is there), and one-line errors for files that are not avatars.
+#include "run_command.h"
+#include "test_data.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using toonface::test::run_toonface;
+namespace fs = std::filesystem;
+
+TEST(AvatarInfoCommand, VrmSeedReportsBonesExpressionsAndTheDrive) {
+  const std::string vrm = toonface::test::source_file("tests/fuzz/corpus/glb/vrm1_skinned.vrm");
+  const std::string report = (fs::temp_directory_path() / "avatar_info_vrm1.json").string();
+  const auto r = run_toonface("avatar-info " + vrm + " --report " + report);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("VRM 1.0"), std::string::npos) << r.output;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["bones"]["head"], "Head");
+  EXPECT_EQ(j["bones"]["source"], "VRMC_vrm");
+  EXPECT_EQ(j["drive"]["mode"], "vrm");
+  EXPECT_EQ(j["drive"]["vrm_presets"], nlohmann::json({"aa", "happy"}));
+  EXPECT_EQ(j["meshes"][0]["skinned"], true);
+}
+
+TEST(AvatarInfoCommand, ReadyPlayerMeIsPerfectSync) {
+  TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
+  const auto r = run_toonface("avatar-info " + toonface::test::data_file("avatars/rpm-brunette-t.glb"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("drive: arkit (52 of the 52 ARKit shapes)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Wolf3D_Head"), std::string::npos) << r.output;
+}
+
+TEST(AvatarInfoCommand, FilesThatAreNotAvatarsGiveOneLineErrors) {
+  const fs::path dir = fs::temp_directory_path() / "avatar_info_bad";
+  fs::create_directories(dir);
+  std::ofstream(dir / "text.glb") << "not a glTF file";
+  std::ofstream(dir / "magic.glb") << "glTF\x02";
+  for (const std::string& f :
+       {(dir / "text.glb").string(), (dir / "magic.glb").string(), (dir / "none.vrm").string()}) {
+    const auto r = run_toonface("avatar-info " + f);
+    EXPECT_EQ(r.code, 1) << f << ": " << r.output;
+    EXPECT_FALSE(r.signaled);
+    EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(f), std::string::npos) << "the error names the file: " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  }
+}

@@ -1,0 +1,70 @@
+// `toonface avatar-info FILE`: what toonface finds in a user's glTF / VRM avatar and how the tracker's
+// outputs would drive it (meshes, morph targets, bones, expressions, materials, what is unsupported).
+#include "commands.h"
+#include "common.h"
+
+#include <avatar/gltf_drive.h>
+#include <avatar/gltf_report.h>
+#include <avatar/gltf_scene.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+namespace toonface::cli {
+
+namespace {
+
+struct AvatarInfoArgs {
+  std::string file;
+  std::string report;
+};
+
+void print_summary(const nlohmann::json& r) {
+  std::printf(
+      "%s: %s%s%s\n", r["file"].get<std::string>().c_str(),
+      r["vrm"].get<std::string>().empty() ? "glTF 2.0" : ("VRM " + r["vrm"].get<std::string>()).c_str(),
+      r["generator"].get<std::string>().empty() ? "" : ", made by ",
+      r["generator"].get<std::string>().c_str());
+  for (const auto& m : r["meshes"])
+    std::printf("  mesh %-24s %6ld vertices %6ld triangles %3zu morph targets%s\n",
+                m["name"].get<std::string>().c_str(), m["vertices"].get<long>(), m["triangles"].get<long>(),
+                m["morph_targets"].size(), m["skinned"].get<bool>() ? ", skinned" : "");
+  const auto& b = r["bones"];
+  std::printf("  bones: head '%s', neck '%s', eyes '%s' '%s' (%s)\n", b["head"].get<std::string>().c_str(),
+              b["neck"].get<std::string>().c_str(), b["left_eye"].get<std::string>().c_str(),
+              b["right_eye"].get<std::string>().c_str(),
+              b["source"].get<std::string>().empty() ? "none found" : b["source"].get<std::string>().c_str());
+  std::printf("  materials %zu, images %zu, expressions %zu, look-at '%s'\n", r["materials"].size(),
+              r["images"]["count"].get<std::size_t>(), r["expressions"].size(),
+              r["look_at"].get<std::string>().c_str());
+  const auto& d = r["drive"];
+  const std::string mode = d["mode"];
+  std::printf("  drive: %s", mode.c_str());
+  if (mode == "arkit") std::printf(" (%d of the 52 ARKit shapes)", d["arkit_shapes_found"].get<int>());
+  if (mode == "vrm") std::printf(" (presets: %zu)", d["vrm_presets"].size());
+  if (mode == "pose")
+    std::printf(" (no expressions: the head pose only; `toonface clone` can add the 53 ICT shapes)");
+  std::printf("; %zu morph targets nothing drives\n", d["undriven"].size());
+  for (const auto& w : r["warnings"]) std::printf("  warning: %s\n", w.get<std::string>().c_str());
+}
+
+}  // namespace
+
+void add_avatar_info_command(CLI::App& app) {
+  auto args = std::make_shared<AvatarInfoArgs>();
+  auto* cmd =
+      app.add_subcommand("avatar-info",
+                         "Show what toonface finds in a glTF / VRM avatar (.glb, .gltf, .vrm) and how the "
+                         "face drives it");
+  cmd->add_option("file", args->file, "the avatar file")->required();
+  cmd->add_option("--report", args->report, "JSON report to write (everything found, per mesh and shape)");
+  cmd->callback([args] {
+    const GltfScene scene = load_gltf_scene(args->file);
+    const nlohmann::json report = gltf_scene_report(scene, map_tracker_outputs(scene));
+    print_summary(report);
+    if (!args->report.empty()) write_report(report, args->report);
+  });
+}
+
+}  // namespace toonface::cli
