@@ -23,6 +23,7 @@ void add_commands(CLI::App& app) {
   add_clone_command(app);
   add_eval_clone_command(app);
   add_render_clip_command(app);
+  add_compare_images_command(app);
 }
 
 }  // namespace toonface::cli

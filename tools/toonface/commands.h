@@ -27,5 +27,6 @@ void add_clone_command(CLI::App& app);
 void add_eval_clone_command(CLI::App& app);
 void add_play_command(CLI::App& app);
 void add_render_clip_command(CLI::App& app);
+void add_compare_images_command(CLI::App& app);
 
 }  // namespace toonface::cli
