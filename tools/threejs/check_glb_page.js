@@ -7,8 +7,8 @@ import {DRACOLoader} from 'three/addons/loaders/DRACOLoader.js';
 import {KTX2Loader} from 'three/addons/loaders/KTX2Loader.js';
 import {MeshoptDecoder} from 'three/addons/libs/meshopt_decoder.module.js';
 
-const DEFAULT_SHAPES = ['jawOpen', 'eyeBlinkLeft', 'mouthSmileLeft', 'mouthSmileRight', 'mouthOpen', 'smileLeft',
-                        'smileRight'];
+const DEFAULT_SHAPES = ['jawOpen', 'eyeBlinkLeft', 'mouthSmileLeft', 'mouthSmileRight',
+                        'mouthOpen', 'smileLeft', 'smileRight'];
 const FRAME_FOV_Y_DEG = 25;
 const FRAME_MARGIN = 0.08;  // of the image, on each side
 
@@ -67,7 +67,8 @@ function describe(meshes, wanted) {
     names,
     meshes: meshes.map((m) => {
       const n = morphNames(m);
-      return {name: m.name, vertices: m.geometry.attributes.position.count, morph_targets: n.length, names: n};
+      const vertices = m.geometry.attributes.position.count;
+      return {name: m.name, vertices, morph_targets: n.length, names: n};
     }),
   };
 }
@@ -127,7 +128,8 @@ function yawHead(gltf, deg) {
   gltf.scene.updateMatrixWorld(true);
   const bone = head.object;
   const rest = bone.getWorldQuaternion(new THREE.Quaternion());
-  const parent = bone.parent ? bone.parent.getWorldQuaternion(new THREE.Quaternion()) : new THREE.Quaternion();
+  const parent = new THREE.Quaternion();
+  if (bone.parent) bone.parent.getWorldQuaternion(parent);
   const yaw = new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 1, 0), deg * Math.PI / 180);
   bone.quaternion.copy(parent.invert().multiply(yaw).multiply(rest));
   gltf.scene.updateMatrixWorld(true);
@@ -181,7 +183,8 @@ function frameHead(gltf, meshes, width, height) {
         box.expandByPoint(mesh.getVertexPosition(i, v).applyMatrix4(mesh.matrixWorld));
       }
     } else if (under.has(mesh)) {
-      for (let i = 0; i < count; ++i) box.expandByPoint(mesh.getVertexPosition(i, v).applyMatrix4(mesh.matrixWorld));
+      for (let i = 0; i < count; ++i)
+        box.expandByPoint(mesh.getVertexPosition(i, v).applyMatrix4(mesh.matrixWorld));
     }
   }
   if (box.isEmpty()) throw new Error(`--frame head: no vertex is skinned to the head bone '${head.name}'`);
@@ -247,8 +250,9 @@ function sideBySide(renderer, gltf, meshes, driven) {
     for (const m of meshes) {
       if (!m.morphTargetInfluences) continue;
       m.morphTargetInfluences.fill(0);
+      const dict = m.morphTargetDictionary || {};
       for (const n of names)
-        if (m.morphTargetDictionary && n in m.morphTargetDictionary) m.morphTargetInfluences[m.morphTargetDictionary[n]] = 1;
+        if (n in dict) m.morphTargetInfluences[dict[n]] = 1;
     }
     renderer.setViewport(x, 0, W / 2, H);
     renderer.setScissor(x, 0, W / 2, H);
