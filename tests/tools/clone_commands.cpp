@@ -62,8 +62,7 @@ TEST(CloneCommand, IctOntoBoyGivesAPlayableAvatar) {
   const std::string three =
       toonface::test::source_file("build/threejs/node_modules/three/build/three.module.js");
   if (run("command -v chromium").code != 0 || !fs::exists(three)) {
-    std::printf("three.js check skipped: needs chromium and %s (tools/check-glb installs it)\n",
-                three.c_str());
+    std::printf("three.js check skipped: needs chromium and %s (tools/setup installs both)\n", three.c_str());
     return;
   }
   const CommandResult c = run(toonface::test::source_file("tools/check-glb") + " " + out + "/avatar.glb");
