@@ -1,15 +1,10 @@
 #include <avatar/gltf_drive.h>
 
+#include <avatar/vrm_presets.h>
+
 #include <algorithm>
 
 namespace toonface {
-
-const std::vector<std::string>& driven_vrm_presets() {
-  static const std::vector<std::string> names = {
-      "blink", "blinkLeft", "blinkRight", "aa",        "ih",     "ou",       "ee",       "oh",       "happy",
-      "angry", "sad",       "relaxed",    "surprised", "lookUp", "lookDown", "lookLeft", "lookRight"};
-  return names;
-}
 
 GltfDriveMap map_tracker_outputs(const GltfScene& scene) {
   GltfDriveMap map;
@@ -21,14 +16,16 @@ GltfDriveMap map_tracker_outputs(const GltfScene& scene) {
   }
   map.arkit_shapes_found = static_cast<int>(
       std::count_if(map.arkit.begin(), map.arkit.end(), [](const auto& refs) { return !refs.empty(); }));
-  const std::vector<std::string>& presets = driven_vrm_presets();
   for (int e = 0; e < static_cast<int>(scene.expressions.size()); ++e) {
     const VrmExpression& x = scene.expressions[std::size_t(e)];
-    if (x.preset && std::find(presets.begin(), presets.end(), x.name) != presets.end())
-      map.vrm_presets.push_back(e);
+    for (int k = 0; k < kVrmPresetCount && x.preset; ++k)
+      if (x.name == vrm1_preset_name(k)) {
+        map.vrm_presets.push_back(e);
+        map.vrm_preset_of.push_back(k);
+      }
   }
   map.mode = map.arkit_shapes_found >= 10 ? "arkit" : !map.vrm_presets.empty() ? "vrm" : "pose";
-  if (map.mode != "vrm") map.vrm_presets.clear();
+  if (map.mode != "vrm") map.vrm_presets.clear(), map.vrm_preset_of.clear();
 
   // What nothing drives: every morph target outside the chosen route.
   std::vector<GltfMorphRef> driven;
@@ -42,6 +39,25 @@ GltfDriveMap map_tracker_outputs(const GltfScene& scene) {
       if (std::find(driven.begin(), driven.end(), GltfMorphRef{m, t}) == driven.end())
         map.undriven.push_back({m, t});
   return map;
+}
+
+std::vector<Eigen::VectorXd> morph_weights(const GltfScene& scene, const GltfDriveMap& map,
+                                           const ArkitWeights& arkit) {
+  std::vector<Eigen::VectorXd> out;
+  for (const GltfMesh& m : scene.meshes)
+    out.push_back(Eigen::VectorXd::Zero(Eigen::Index(m.target_names.size())));
+  if (map.mode == "arkit")
+    for (int k = 0; k < kArkitCount; ++k)
+      for (const GltfMorphRef& r : map.arkit[std::size_t(k)])
+        out[std::size_t(r.mesh)][r.target] = arkit[std::size_t(k)];
+  if (map.mode == "vrm") {
+    const VrmWeights vrm = vrm_from_arkit(arkit);
+    for (std::size_t i = 0; i < map.vrm_presets.size(); ++i)
+      for (const VrmExpression::Bind& b : scene.expressions[std::size_t(map.vrm_presets[i])].binds)
+        out[std::size_t(b.mesh)][b.target] += b.weight * vrm[std::size_t(map.vrm_preset_of[i])];
+  }
+  for (Eigen::VectorXd& w : out) w = w.cwiseMax(0.0).cwiseMin(1.0);  // NaN-free: inputs are clamped too
+  return out;
 }
 
 }  // namespace toonface

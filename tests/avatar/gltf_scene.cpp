@@ -2,6 +2,7 @@
 // written here (sparse morph targets, quantized attributes, strips, broken files), the drive map and
 // the ARKit spellings.
 #include <avatar/gltf_drive.h>
+#include <avatar/gltf_pose.h>
 #include <avatar/gltf_report.h>
 #include <avatar/gltf_scene.h>
 
@@ -217,4 +218,83 @@ TEST(GltfScene, VrmOneSamplesHaveTheirHumanoidAndBinaryExpressions) {
   EXPECT_EQ(happy->override_blink, "blend");
   EXPECT_GT(happy->texture_transform_binds, 0);
   EXPECT_EQ(map_tracker_outputs(s).mode, "vrm");
+}
+
+TEST(GltfPoser, ReadyPlayerMeRestPoseTurnedHeadAndOpenJaw) {
+  TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
+  const GltfScene s = load_gltf_scene(test::data_file("avatars/rpm-brunette-t.glb"));
+  GltfPoser poser(s);
+  std::size_t head = 0, feet = 0;
+  for (std::size_t k = 0; k < s.primitives.size(); ++k) {
+    if (s.meshes[std::size_t(s.primitives[k].mesh)].name == "Wolf3D_Head") head = k;
+    if (s.meshes[std::size_t(s.primitives[k].mesh)].name == "Wolf3D_Outfit_Footwear") feet = k;
+  }
+  // At rest, skinning gives back the stored vertices within millimetres (RPM's rest pose differs from
+  // its bind pose by a few: 6 mm at most; matrices read transposed would be off by metres).
+  const Points rest_head = poser.positions()[head], rest_feet = poser.positions()[feet];
+  EXPECT_LT((rest_head - s.primitives[head].positions).cwiseAbs().maxCoeff(), 0.01);
+  Eigen::Index nose = 0, chin = 0;
+  rest_head.col(2).maxCoeff(&nose);  // the nose tip is the head's most forward (+Z) point
+  const Eigen::AlignedBox3d box = poser.head_box();
+  ASSERT_FALSE(box.isEmpty());
+  EXPECT_TRUE(box.contains(rest_head.row(nose).transpose()));
+  EXPECT_GT(box.sizes().y(), 0.18);  // a head: about 0.25 m tall
+  EXPECT_LT(box.sizes().y(), 0.40);
+
+  // Yaw 30 degrees: the nose goes to the viewer's right (+X) by about sin(30) x its distance to the
+  // neck's axis; the feet do not move.
+  poser.pose({}, gltf_head_rotation(0.5236, 0, 0));
+  EXPECT_GT(poser.positions()[head](nose, 0) - rest_head(nose, 0), 0.03);
+  EXPECT_LT((poser.positions()[feet] - rest_feet).cwiseAbs().maxCoeff(), 1e-9);
+  // Pitch down: the nose goes down.
+  poser.pose({}, gltf_head_rotation(0, 0.35, 0));
+  EXPECT_LT(poser.positions()[head](nose, 1) - rest_head(nose, 1), -0.02);
+
+  // jawOpen 1 on every mesh that has it: the chin (lowest point in front) goes down.
+  const int jaw = [&] {
+    const auto& names = s.meshes[std::size_t(s.primitives[head].mesh)].target_names;
+    return int(std::find(names.begin(), names.end(), "jawOpen") - names.begin());
+  }();
+  std::vector<Eigen::VectorXd> weights(s.meshes.size());
+  for (std::size_t m = 0; m < s.meshes.size(); ++m) {
+    weights[m] = Eigen::VectorXd::Zero(Eigen::Index(s.meshes[m].target_names.size()));
+    if (weights[m].size() > jaw) weights[m][jaw] = 1.0;
+  }
+  Eigen::VectorXd front = rest_head.col(1);
+  for (Eigen::Index v = 0; v < front.size(); ++v)
+    if (rest_head(v, 2) < rest_head(nose, 2) - 0.05) front[v] = 1e9;  // only the face's front
+  front.minCoeff(&chin);
+  poser.pose(weights, Eigen::Matrix3d::Identity());
+  EXPECT_LT(poser.positions()[head](chin, 1) - rest_head(chin, 1), -0.01);
+}
+
+TEST(GltfDrive, MorphWeightsFollowArkitNamesOrTheVrmPresets) {
+  // A VRM 0.x seed of the fuzz corpus: presets A (jawOpen target, weight 100) and Blink_L (the same
+  // target, weight 60), Joy without binds.
+  const GltfScene s = load_gltf_scene(test::source_file("tests/fuzz/corpus/glb/vrm0_skinned.vrm"));
+  const GltfDriveMap map = map_tracker_outputs(s);
+  ASSERT_EQ(map.mode, "vrm");
+  ArkitWeights a{};
+  a[std::size_t(arkit_index("eyeBlinkLeft"))] = 1.0;  // a wink: Blink 0, Blink_L 1
+  std::vector<Eigen::VectorXd> w = morph_weights(s, map, a);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NEAR(w[0][0], 0.6, 1e-12);
+  a[std::size_t(arkit_index("jawOpen"))] = 1.0;  // and the mouth open: A 1, the sum clamped
+  EXPECT_DOUBLE_EQ(morph_weights(s, map, a)[0][0], 1.0);
+
+  TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
+  const GltfScene rpm = load_gltf_scene(test::data_file("avatars/rpm-brunette-t.glb"));
+  const GltfDriveMap d = map_tracker_outputs(rpm);
+  ArkitWeights b{};
+  b[std::size_t(arkit_index("jawOpen"))] = 0.7;
+  const std::vector<Eigen::VectorXd> rw = morph_weights(rpm, d, b);
+  int set = 0;
+  for (std::size_t m = 0; m < rpm.meshes.size(); ++m)
+    for (Eigen::Index t = 0; t < rw[m].size(); ++t)
+      if (rw[m][t] != 0.0) {
+        EXPECT_EQ(rpm.meshes[m].target_names[std::size_t(t)], "jawOpen");
+        EXPECT_DOUBLE_EQ(rw[m][t], 0.7);
+        ++set;
+      }
+  EXPECT_EQ(set, 4);  // head, teeth, both eyes
 }

@@ -5,6 +5,8 @@
 #include <avatar/arkit.h>
 #include <avatar/gltf_scene.h>
 
+#include <Eigen/Core>
+
 #include <array>
 #include <string>
 #include <vector>
@@ -30,15 +32,19 @@ struct GltfDriveMap {
   /// "arkit" (perfect sync: >= 10 ARKit shapes), "vrm" (VRM presets), or "pose" (no expressions: the
   /// head pose only)
   std::string mode;
-  std::vector<int> vrm_presets;  ///< indices in GltfScene::expressions driven in "vrm" mode
+  std::vector<int> vrm_presets;    ///< indices in GltfScene::expressions driven in "vrm" mode
+  std::vector<int> vrm_preset_of;  ///< per vrm_presets entry, its index in vrm_preset_names()
   std::vector<GltfMorphRef> undriven;
 };
 
 /// \brief The drive map of \p scene (see GltfDriveMap).
 GltfDriveMap map_tracker_outputs(const GltfScene& scene);
 
-/// \brief The VRM 1.0 preset names toonface derives from ARKit weights: blink, blinkLeft, blinkRight,
-/// aa, ih, ou, ee, oh, happy, angry, sad, relaxed, surprised, lookUp, lookDown, lookLeft, lookRight.
-const std::vector<std::string>& driven_vrm_presets();
+/// \brief Each mesh's morph target weights (GltfPoser::pose()'s input) for the tracker's ARKit weights.
+/// "arkit": every morph target of a shape gets its weight; "vrm": the presets of vrm_from_arkit() (as
+/// vrm1_preset_name() calls them) through each expression's binds, summed per target; "pose": zeros.
+/// Ensures: one vector per mesh, one weight per morph target, each in [0, 1].
+std::vector<Eigen::VectorXd> morph_weights(const GltfScene& scene, const GltfDriveMap& map,
+                                           const ArkitWeights& arkit);
 
 }  // namespace toonface

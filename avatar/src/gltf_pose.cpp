@@ -1,0 +1,137 @@
+#include <avatar/gltf_pose.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace toonface {
+
+namespace {
+
+// The rotation by t times q's angle about q's axis.
+Eigen::Matrix3d fraction(const Eigen::Matrix3d& r, double t) {
+  const Eigen::AngleAxisd a(r);
+  return Eigen::AngleAxisd(t * a.angle(), a.axis()).toRotationMatrix();
+}
+
+// The world rotation r applied to a bone about its own origin, written into its local matrix: with
+// rest world W = P L, the turned world R W = P L Q for Q = W^-1 R W (rotation parts; W may scale).
+Eigen::Matrix4d turned_local(const Eigen::Matrix4d& local, const Eigen::Matrix4d& rest_world,
+                             const Eigen::Matrix3d& r) {
+  Eigen::Matrix4d q = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix3d w = rest_world.topLeftCorner<3, 3>();
+  q.topLeftCorner<3, 3>() = w.inverse() * r * w;
+  return local * q;
+}
+
+bool is_below(const GltfScene& scene, int node, int ancestor) {
+  std::size_t steps = 0;  // bounded: a broken file's parents may form a loop
+  for (int n = node; n >= 0 && steps <= scene.nodes.size(); n = scene.nodes[std::size_t(n)].parent, ++steps)
+    if (n == ancestor) return true;
+  return false;
+}
+
+}  // namespace
+
+Eigen::Matrix3d gltf_head_rotation(double yaw, double pitch, double roll) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix();
+}
+
+GltfPoser::GltfPoser(const GltfScene& scene, double neck_share) : scene_(scene), neck_share_(neck_share) {
+  if (!(neck_share >= 0.0 && neck_share <= 1.0))
+    throw std::invalid_argument("neck share " + std::to_string(neck_share) + " is not in [0, 1]");
+  // Parents before children: a node's depth orders it after every ancestor.
+  std::vector<int> depth(scene.nodes.size(), 0);
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i)
+    for (int p = scene.nodes[i].parent; p >= 0 && depth[i] <= int(scene.nodes.size());
+         p = scene.nodes[std::size_t(p)].parent)
+      ++depth[i];
+  for (int d = 0; d <= int(scene.nodes.size()) && order_.size() < scene.nodes.size(); ++d)
+    for (std::size_t i = 0; i < scene.nodes.size(); ++i)
+      if (depth[i] == d) order_.push_back(int(i));
+  worlds_.resize(scene.nodes.size());
+  for (std::size_t i = 0; i < scene.nodes.size(); ++i) worlds_[i] = scene.nodes[i].world;
+  positions_.resize(scene.primitives.size());
+  pose({}, Eigen::Matrix3d::Identity());
+}
+
+void GltfPoser::update_worlds(const Eigen::Matrix3d& neck, const Eigen::Matrix3d& head) {
+  for (int i : order_) {
+    const GltfNode& n = scene_.nodes[std::size_t(i)];
+    Eigen::Matrix4d local = n.local;
+    if (i == scene_.bones.neck) local = turned_local(local, n.world, neck);
+    if (i == scene_.bones.head) local = turned_local(local, n.world, head);
+    worlds_[std::size_t(i)] = n.parent >= 0 ? worlds_[std::size_t(n.parent)] * local : local;
+  }
+}
+
+void GltfPoser::pose(const std::vector<Eigen::VectorXd>& mesh_weights, const Eigen::Matrix3d& head_rotation) {
+  const bool has_neck = scene_.bones.neck >= 0 && scene_.bones.head >= 0 &&
+                        is_below(scene_, scene_.bones.head, scene_.bones.neck);
+  const double share = has_neck ? neck_share_ : 0.0;
+  update_worlds(fraction(head_rotation, share), fraction(head_rotation, 1.0 - share));
+  std::vector<Eigen::Matrix4d> joints;
+  for (std::size_t k = 0; k < scene_.primitives.size(); ++k) {
+    const GltfPrimitive& p = scene_.primitives[k];
+    Points morphed = p.positions;
+    if (p.mesh >= 0 && std::size_t(p.mesh) < mesh_weights.size()) {
+      const Eigen::VectorXd& w = mesh_weights[std::size_t(p.mesh)];
+      for (std::size_t t = 0; t < p.targets.size() && Eigen::Index(t) < w.size(); ++t)
+        if (w[Eigen::Index(t)] != 0.0) morphed += w[Eigen::Index(t)] * p.targets[t].positions;
+    }
+    const GltfNode& node = scene_.nodes[std::size_t(p.node)];
+    Points& out = positions_[k];
+    out.resize(morphed.rows(), 3);
+    if (node.skin < 0 || p.joints.rows() == 0) {
+      const Eigen::Matrix4d& m = worlds_[std::size_t(p.node)];
+      out = (morphed * m.topLeftCorner<3, 3>().transpose()).rowwise() + m.topRightCorner<3, 1>().transpose();
+      continue;
+    }
+    const GltfSkin& skin = scene_.skins[std::size_t(node.skin)];
+    joints.resize(skin.joints.size());
+    for (std::size_t j = 0; j < skin.joints.size(); ++j)
+      joints[j] = worlds_[std::size_t(skin.joints[j])] * skin.inverse_bind[j];
+    for (Eigen::Index v = 0; v < morphed.rows(); ++v) {
+      const Eigen::Vector4d x(morphed(v, 0), morphed(v, 1), morphed(v, 2), 1.0);
+      Eigen::Vector4d y = Eigen::Vector4d::Zero();
+      double total = 0.0;
+      for (int c = 0; c < 4; ++c) {
+        const double w = p.weights(v, c);
+        if (w <= 0.0) continue;
+        y += w * (joints[std::size_t(p.joints(v, c))] * x);
+        total += w;
+      }
+      // Weights should sum to 1; a vertex without any follows its node, and sums off 1 are renormalised.
+      const Eigen::Vector4d z = total > 0.0 ? Eigen::Vector4d(y / total) : worlds_[std::size_t(p.node)] * x;
+      out.row(v) = z.head<3>().transpose();
+    }
+  }
+}
+
+Eigen::AlignedBox3d GltfPoser::head_box() const {
+  Eigen::AlignedBox3d box;
+  const int head = scene_.bones.head;
+  if (head < 0) return box;
+  GltfPoser rest(scene_, neck_share_);
+  for (std::size_t k = 0; k < scene_.primitives.size(); ++k) {
+    const GltfPrimitive& p = scene_.primitives[k];
+    const GltfNode& node = scene_.nodes[std::size_t(p.node)];
+    const bool skinned = node.skin >= 0 && p.joints.rows() > 0;
+    if (!skinned && !is_below(scene_, p.node, head)) continue;
+    for (Eigen::Index v = 0; v < p.positions.rows(); ++v) {
+      if (skinned) {
+        int best = 0;
+        for (int c = 1; c < 4; ++c)
+          if (p.weights(v, c) > p.weights(v, best)) best = c;
+        const int joint = scene_.skins[std::size_t(node.skin)].joints[std::size_t(p.joints(v, best))];
+        if (p.weights(v, best) <= 0.0 || !is_below(scene_, joint, head)) continue;
+      }
+      box.extend(rest.positions_[k].row(v).transpose());
+    }
+  }
+  return box;
+}
+
+}  // namespace toonface
