@@ -147,8 +147,13 @@ void read_materials(const tinygltf::Model& model, GltfScene& scene) {
     const tinygltf::TextureInfo& t = m.pbrMetallicRoughness.baseColorTexture;
     if (t.index >= 0 && t.index < static_cast<int>(model.textures.size())) {
       const tinygltf::Texture& texture = model.textures[std::size_t(t.index)];
-      if (texture.source >= 0 && texture.source < static_cast<int>(model.images.size()))
-        out.base_color_image = texture.source;
+      int source = texture.source;
+      if (auto webp = texture.extensions.find("EXT_texture_webp"); webp != texture.extensions.end() &&
+                                                                   webp->second.Has("source") &&
+                                                                   webp->second.Get("source").IsNumber())
+        source = webp->second.Get("source").GetNumberAsInt();  // preferred: the fallback may be absent
+      if (source >= 0 && source < static_cast<int>(model.images.size()))
+        out.base_color_image = source;
       else if (!texture.extensions.empty())
         scene.warnings.push_back("material '" + m.name + "': its texture's image is only in an extension (" +
                                  texture.extensions.begin()->first + "): drawn without");
@@ -189,8 +194,6 @@ void read_images(const tinygltf::Model& model, const std::string& base_dir, Gltf
       const std::string uri = im.uri;
       out.mime_type = uri.size() > 4 && uri.substr(uri.size() - 4) == ".png" ? "image/png" : "image/jpeg";
     }
-    if (out.mime_type == "image/webp")
-      scene.warnings.push_back("image '" + im.name + "' is WebP: not decoded yet");
     scene.images.push_back(std::move(out));
   }
 }
@@ -242,7 +245,8 @@ void read_nodes(const tinygltf::Model& model, const std::string& name, GltfScene
 
 bool gltf_extension_supported(const std::string& e) {
   static const std::set<std::string> supported = {"KHR_mesh_quantization", "KHR_materials_unlit",
-                                                  "KHR_texture_transform", "KHR_materials_emissive_strength"};
+                                                  "KHR_texture_transform", "KHR_materials_emissive_strength",
+                                                  "EXT_texture_webp"};
   return supported.count(e) > 0;
 }
 

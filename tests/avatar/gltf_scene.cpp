@@ -2,6 +2,7 @@
 // written here (sparse morph targets, quantized attributes, strips, broken files), the drive map and
 // the ARKit spellings.
 #include <avatar/gltf_drive.h>
+#include <avatar/gltf_images.h>
 #include <avatar/gltf_pose.h>
 #include <avatar/gltf_report.h>
 #include <avatar/gltf_scene.h>
@@ -11,7 +12,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include <opencv2/imgcodecs.hpp>
 
 using namespace toonface;
 
@@ -297,4 +303,53 @@ TEST(GltfDrive, MorphWeightsFollowArkitNamesOrTheVrmPresets) {
         ++set;
       }
   EXPECT_EQ(set, 4);  // head, teeth, both eyes
+}
+
+TEST(GltfImages, DecodesTheAvatarsJpegsAndPngsAWebpAndRefusesJunk) {
+  // WebP (lossless, written by ffmpeg's libwebp) from a known 16 x 8 pattern: the same pixels back.
+  const std::string dir = ::testing::TempDir();
+  cv::Mat pattern(8, 16, CV_8UC3);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 16; ++x) pattern.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(16 * x), uchar(32 * y), 200);
+  ASSERT_TRUE(cv::imwrite(dir + "/pattern.png", pattern));
+  ASSERT_EQ(std::system(("ffmpeg -loglevel error -y -i " + dir + "/pattern.png -c:v libwebp -lossless 1 " +
+                         dir + "/pattern.webp")
+                            .c_str()),
+            0);
+  std::ifstream in(dir + "/pattern.webp", std::ios::binary);
+  GltfImage webp;
+  webp.name = "pattern";
+  webp.bytes.assign(std::istreambuf_iterator<char>(in), {});
+  const Image decoded = decode_gltf_image(webp);
+  ASSERT_EQ(decoded.width, 16);
+  ASSERT_EQ(decoded.height, 8);
+  const std::uint8_t* px = decoded.rgba.data() + 4 * (3 * 16 + 5);  // x 5, y 3: RGBA of BGR (80, 96, 200)
+  EXPECT_EQ(px[0], 200);
+  EXPECT_EQ(px[1], 96);
+  EXPECT_EQ(px[2], 80);
+  EXPECT_EQ(px[3], 255);
+
+  GltfImage junk;
+  junk.name = "junk";
+  junk.bytes = {'R', 'I', 'F', 'F', 0, 0, 0, 0, 'W', 'E', 'B', 'P', 1, 2, 3};
+  EXPECT_THROW(decode_gltf_image(junk), std::runtime_error);
+  junk.bytes = {1, 2, 3, 4};
+  try {
+    decode_gltf_image(junk);
+    ADD_FAILURE() << "junk decoded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("image 'junk'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(decode_gltf_image(GltfImage{}), std::runtime_error);
+
+  TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
+  const GltfScene rpm = load_gltf_scene(test::data_file("avatars/rpm-brunette-t.glb"));
+  int large = 0;  // RPM also has 2 x 2 and 8 x 8 flat-colour textures
+  for (const GltfImage& im : rpm.images) {
+    const Image rgba = decode_gltf_image(im);
+    EXPECT_GT(rgba.width, 0) << im.name;
+    EXPECT_EQ(rgba.rgba.size(), std::size_t(rgba.width) * rgba.height * 4) << im.name;
+    large += rgba.width >= 512;
+  }
+  EXPECT_GE(large, 10);
 }

@@ -1,7 +1,8 @@
 // libFuzzer target: glTF 2.0 / VRM avatars: read_glb (our own avatar.glb) and the user-avatar loader
-// load_gltf_scene (binary or JSON glTF, VRM 0.x / 1.0 JSON) with its drive map and report.
+// load_gltf_scene (binary or JSON glTF, VRM 0.x / 1.0 JSON) with its drive map, report and images.
 #include <avatar/avatar_format.h>
 #include <avatar/gltf_drive.h>
+#include <avatar/gltf_images.h>
 #include <avatar/gltf_report.h>
 #include <avatar/gltf_scene.h>
 
@@ -17,6 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expect_clean([&] {
     const GltfScene scene = load_gltf_scene(std::vector<std::uint8_t>(data, data + size), "input", "");
     (void)gltf_scene_report(scene, map_tracker_outputs(scene)).dump();
+    for (const GltfImage& image : scene.images) fuzz::expect_clean([&] { (void)decode_gltf_image(image); });
   });
   return 0;
 }
