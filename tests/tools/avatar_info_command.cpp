@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -49,4 +51,29 @@ TEST(AvatarInfoCommand, FilesThatAreNotAvatarsGiveOneLineErrors) {
     EXPECT_NE(r.output.find(f), std::string::npos) << "the error names the file: " << r.output;
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
   }
+}
+
+TEST(AvatarInfoCommand, PreviewShowsTheJawOpenAndTheHeadTurned) {
+  TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
+  const std::string png = (fs::temp_directory_path() / "avatar_info_preview.png").string();
+  const auto r = run_toonface("avatar-info " + toonface::test::data_file("avatars/rpm-brunette-t.glb") +
+                              " --preview " + png);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const cv::Mat image = cv::imread(png);
+  ASSERT_FALSE(image.empty());
+  ASSERT_EQ(image.rows, 300);
+  ASSERT_EQ(image.cols, 3 * 240 + 2 * 4);  // three faces, 4 px apart
+  const auto panel = [&](int k) { return image(cv::Rect(k * 244, 0, 240, 300)); };
+  // Mean absolute change against the rest pose in a region (x, y, w, h of the 240 x 300 panel).
+  const auto change = [&](int k, cv::Rect region) {
+    cv::Mat d;
+    cv::absdiff(panel(k)(region), panel(0)(region), d);
+    return cv::mean(d)[0] + cv::mean(d)[1] + cv::mean(d)[2];
+  };
+  const cv::Rect mouth(90, 130, 60, 50), top(60, 0, 120, 40);
+  EXPECT_GT(change(1, mouth), 20.0);                       // the open jaw
+  EXPECT_LT(change(1, top), 2.0);                          // the top of the hair stays
+  EXPECT_GT(change(2, cv::Rect(40, 40, 160, 160)), 10.0);  // the turned head
+  // The avatar is drawn: the panel is not the white background.
+  EXPECT_LT(cv::mean(panel(0))[0], 200.0);
 }

@@ -4,12 +4,14 @@
 #include "common.h"
 
 #include <avatar/gltf_drive.h>
+#include <avatar/gltf_preview.h>
 #include <avatar/gltf_report.h>
 #include <avatar/gltf_scene.h>
 
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace toonface::cli {
 
@@ -18,7 +20,19 @@ namespace {
 struct AvatarInfoArgs {
   std::string file;
   std::string report;
+  std::string preview;
 };
+
+// The preview's faces: rest; jaw open with the left eye shut; a smile with the head turned right and down.
+std::vector<PreviewFace> preview_faces() {
+  std::vector<PreviewFace> faces(3);
+  faces[1].weights[std::size_t(arkit_index("jawOpen"))] = 1.0;
+  faces[1].weights[std::size_t(arkit_index("eyeBlinkLeft"))] = 1.0;
+  faces[2].weights[std::size_t(arkit_index("mouthSmileLeft"))] = 1.0;
+  faces[2].weights[std::size_t(arkit_index("mouthSmileRight"))] = 1.0;
+  faces[2].yaw = 0.35, faces[2].pitch = 0.15;
+  return faces;
+}
 
 void print_summary(const nlohmann::json& r) {
   std::printf(
@@ -59,11 +73,21 @@ void add_avatar_info_command(CLI::App& app) {
                          "face drives it");
   cmd->add_option("file", args->file, "the avatar file")->required();
   cmd->add_option("--report", args->report, "JSON report to write (everything found, per mesh and shape)");
+  cmd->add_option(
+      "--preview", args->preview,
+      "PNG to write: the head at rest, with the jaw open and the left eye shut, and smiling turned "
+      "right and down (a quick picture without the renderer)");
   cmd->callback([args] {
     const GltfScene scene = load_gltf_scene(args->file);
     const nlohmann::json report = gltf_scene_report(scene, map_tracker_outputs(scene));
     print_summary(report);
     if (!args->report.empty()) write_report(report, args->report);
+    if (!args->preview.empty()) {
+      std::vector<std::string> warnings;
+      write_png(preview_gltf_faces(scene, preview_faces(), 240, 300, &warnings), args->preview);
+      for (const std::string& w : warnings) std::printf("  warning: %s\n", w.c_str());
+      std::printf("  preview: %s\n", args->preview.c_str());
+    }
   });
 }
 
