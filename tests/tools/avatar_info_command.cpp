@@ -77,3 +77,13 @@ TEST(AvatarInfoCommand, PreviewShowsTheJawOpenAndTheHeadTurned) {
   // The avatar is drawn: the panel is not the white background.
   EXPECT_LT(cv::mean(panel(0))[0], 200.0);
 }
+
+TEST(AvatarInfoCommand, PlayingAGltfAvatarSaysItIsNotSupportedYetAndPointsToThePreview) {
+  const std::string vrm = toonface::test::source_file("tests/fuzz/corpus/glb/vrm1_skinned.vrm");
+  const auto r = run_toonface("replay " + toonface::test::source_file("recordings/synthetic_human.mp4") +
+                                  " --headless --avatar " + vrm,
+                              "EGL_PLATFORM=surfaceless");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot be played yet"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("avatar-info"), std::string::npos) << r.output;
+}

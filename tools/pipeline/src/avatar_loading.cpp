@@ -90,6 +90,11 @@ Avatar load_named_avatar(const std::string& which, const std::optional<std::stri
       drive_jeeliz(avatar);
     else
       drive_by_name(avatar);
+  } else if (const std::string ext = fs::path(which).extension().string();
+             fs::is_regular_file(which) && (ext == ".glb" || ext == ".gltf" || ext == ".vrm")) {
+    throw std::invalid_argument("'" + which +
+                                "': glTF / VRM avatars cannot be played yet; `toonface avatar-info " + which +
+                                " --preview p.png` shows how the face drives it");
   } else if (fs::is_regular_file(fs::path(which) / "base.obj")) {
     jeeliz(which);
   } else if (fs::is_regular_file(fs::path(which) / "head_skin.obj")) {

@@ -37,7 +37,8 @@ Eigen::VectorXd drive_weights(const Avatar& avatar, const ArkitWeights& arkit);
 /// cartoon), "cartoon"/"builtin-cartoon", "human"/"builtin-human", "ict", a jeeliz set name (boy, lapin,
 /// ...), or a folder (an avatar folder with avatar.json, a jeeliz set with base.obj, an ICT pack with
 /// head_skin.obj).
-/// \throw std::invalid_argument for an unknown name (listing the accepted ones), std::runtime_error
+/// \throw std::invalid_argument for an unknown name (listing the accepted ones) or a glTF / VRM file
+/// (.glb, .gltf, .vrm: not drawn yet; the message points to `avatar-info --preview`), std::runtime_error
 /// when its files are missing or broken.
 Avatar load_named_avatar(const std::string& which, const std::optional<std::string>& data);
 
