@@ -1,5 +1,6 @@
 #include <avatar/gltf_drive.h>
 
+#include <avatar/vrm_expressions.h>
 #include <avatar/vrm_presets.h>
 
 #include <algorithm>
@@ -41,6 +42,16 @@ GltfDriveMap map_tracker_outputs(const GltfScene& scene) {
   return map;
 }
 
+std::vector<double> vrm_expression_weights(const GltfScene& scene, const GltfDriveMap& map,
+                                           const ArkitWeights& arkit) {
+  std::vector<double> out(scene.expressions.size(), 0.0);
+  if (map.mode != "vrm") return out;
+  const VrmWeights vrm = vrm_from_arkit(arkit);
+  for (std::size_t i = 0; i < map.vrm_presets.size(); ++i)
+    out[std::size_t(map.vrm_presets[i])] = vrm[std::size_t(map.vrm_preset_of[i])];
+  return out;
+}
+
 std::vector<Eigen::VectorXd> morph_weights(const GltfScene& scene, const GltfDriveMap& map,
                                            const ArkitWeights& arkit) {
   std::vector<Eigen::VectorXd> out;
@@ -50,12 +61,8 @@ std::vector<Eigen::VectorXd> morph_weights(const GltfScene& scene, const GltfDri
     for (int k = 0; k < kArkitCount; ++k)
       for (const GltfMorphRef& r : map.arkit[std::size_t(k)])
         out[std::size_t(r.mesh)][r.target] = arkit[std::size_t(k)];
-  if (map.mode == "vrm") {
-    const VrmWeights vrm = vrm_from_arkit(arkit);
-    for (std::size_t i = 0; i < map.vrm_presets.size(); ++i)
-      for (const VrmExpression::Bind& b : scene.expressions[std::size_t(map.vrm_presets[i])].binds)
-        out[std::size_t(b.mesh)][b.target] += b.weight * vrm[std::size_t(map.vrm_preset_of[i])];
-  }
+  if (map.mode == "vrm")
+    out = evaluate_vrm_expressions(scene, vrm_expression_weights(scene, map, arkit)).morph;
   for (Eigen::VectorXd& w : out) w = w.cwiseMax(0.0).cwiseMin(1.0);  // NaN-free: inputs are clamped too
   return out;
 }

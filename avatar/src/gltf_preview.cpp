@@ -3,13 +3,16 @@
 #include <avatar/gltf_pose.h>
 #include <avatar/gltf_preview.h>
 
+#include <Eigen/Geometry>
+
 #include <limits>
 #include <stdexcept>
 
 namespace toonface {
 
 Image preview_gltf(const GltfScene& scene, const std::vector<Points>& positions,
-                   const std::vector<Image>& textures, const PreviewView& view) {
+                   const std::vector<Image>& textures, const PreviewView& view,
+                   const VrmExpressionEffect* expressions) {
   if (positions.size() != scene.primitives.size() || textures.size() != scene.images.size())
     throw std::invalid_argument(
         "preview_gltf: one position set per primitive and one texture per image needed");
@@ -28,8 +31,16 @@ Image preview_gltf(const GltfScene& scene, const std::vector<Points>& positions,
     if (m && m->base_color_image >= 0 && !textures[std::size_t(m->base_color_image)].empty() &&
         p.uvs.rows() > 0) {
       texture = &textures[std::size_t(m->base_color_image)];
-      mesh.uvs = p.uvs;
-      mesh.uvs.col(1) = 1.0 - mesh.uvs.col(1).array();  // glTF's t runs down the image, preview's up
+      const std::size_t k_material = std::size_t(p.material);
+      const Eigen::Vector2d offset = expressions ? expressions->uv_offset[k_material] : m->uv_offset;
+      const Eigen::Vector2d scale = expressions ? expressions->uv_scale[k_material] : m->uv_scale;
+      const Eigen::Rotation2Dd rotation(-m->uv_rotation);  // KHR_texture_transform rotates UVs clockwise
+      mesh.uvs.resize(p.uvs.rows(), 2);
+      for (Eigen::Index v = 0; v < p.uvs.rows(); ++v) {
+        const Eigen::Vector2d uv = offset + rotation * scale.cwiseProduct(p.uvs.row(v).transpose());
+        mesh.uvs.row(v) =
+            Eigen::RowVector2d(uv.x(), 1.0 - uv.y());  // glTF's t runs down the image, preview's up
+      }
     }
     const Eigen::Vector3d colour =
         m ? Eigen::Vector3d(255.0 * m->base_color.head<3>().cwiseMin(1.0).cwiseMax(0.0))
@@ -66,8 +77,10 @@ Image preview_gltf_faces(const GltfScene& scene, const std::vector<PreviewFace>&
   const GltfDriveMap map = map_tracker_outputs(scene);
   std::vector<Image> shots;
   for (const PreviewFace& f : faces) {
+    const VrmExpressionEffect fx =
+        evaluate_vrm_expressions(scene, vrm_expression_weights(scene, map, f.weights));
     poser.pose(morph_weights(scene, map, f.weights), gltf_head_rotation(f.yaw, f.pitch, f.roll));
-    shots.push_back(preview_gltf(scene, poser.positions(), textures, view));
+    shots.push_back(preview_gltf(scene, poser.positions(), textures, view, &fx));
   }
   return hstack(shots);
 }

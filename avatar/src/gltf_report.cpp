@@ -64,7 +64,7 @@ nlohmann::json gltf_scene_report(const GltfScene& scene, const GltfDriveMap& dri
                            {"is_binary", e.is_binary},
                            {"morph_target_binds", binds},
                            {"material_color_binds", e.material_color_binds},
-                           {"texture_transform_binds", e.texture_transform_binds},
+                           {"texture_transform_binds", e.texture_transforms.size()},
                            {"override_blink", e.override_blink},
                            {"override_look_at", e.override_look_at},
                            {"override_mouth", e.override_mouth}});

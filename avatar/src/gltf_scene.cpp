@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -160,7 +161,20 @@ void read_materials(const tinygltf::Model& model, GltfScene& scene) {
       if (texture.sampler >= 0 && texture.sampler < static_cast<int>(model.samplers.size()))
         out.wrap_repeat = model.samplers[std::size_t(texture.sampler)].wrapS == TINYGLTF_TEXTURE_WRAP_REPEAT;
       out.base_color_uv_set = t.texCoord;
-      out.texture_transform = t.extensions.count("KHR_texture_transform") > 0;
+      if (auto tt = t.extensions.find("KHR_texture_transform"); tt != t.extensions.end()) {
+        const tinygltf::Value& v = tt->second;
+        const auto pair = [&](const char* key, Eigen::Vector2d& out2) {
+          if (!v.Has(key) || !v.Get(key).IsArray() || v.Get(key).ArrayLen() != 2) return;
+          for (int k = 0; k < 2; ++k)
+            if (v.Get(key).Get(k).IsNumber()) out2[k] = v.Get(key).Get(k).GetNumberAsDouble();
+        };
+        pair("offset", out.uv_offset);
+        pair("scale", out.uv_scale);
+        if (v.Has("rotation") && v.Get("rotation").IsNumber())
+          out.uv_rotation = v.Get("rotation").GetNumberAsDouble();
+        if (!out.uv_offset.allFinite() || !out.uv_scale.allFinite() || !std::isfinite(out.uv_rotation))
+          out.uv_offset = {0, 0}, out.uv_scale = {1, 1}, out.uv_rotation = 0;
+      }
     }
     out.alpha_mode = m.alphaMode == "MASK"    ? GltfAlphaMode::mask
                      : m.alphaMode == "BLEND" ? GltfAlphaMode::blend

@@ -113,7 +113,23 @@ void read_vrm1(const json& vrm, GltfScene& scene) {
       const json& colours = member(*it, "materialColorBinds");
       const json& transforms = member(*it, "textureTransformBinds");
       e.material_color_binds = colours.is_array() ? static_cast<int>(colours.size()) : 0;
-      e.texture_transform_binds = transforms.is_array() ? static_cast<int>(transforms.size()) : 0;
+      if (transforms.is_array())
+        for (const json& t : transforms) {
+          VrmExpression::TextureTransformBind b;
+          b.material = int_of(t, "material");
+          for (const char* key : {"scale", "offset"}) {
+            const json& v = member(t, key);
+            Eigen::Vector2d& out = std::strcmp(key, "scale") == 0 ? b.scale : b.offset;
+            if (v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number())
+              out = Eigen::Vector2d(v[0].get<double>(), v[1].get<double>());
+          }
+          if (b.material < 0 || b.material >= static_cast<int>(scene.materials.size()) ||
+              !b.scale.allFinite() || !b.offset.allFinite())
+            scene.warnings.push_back("VRM expression '" + e.name +
+                                     "': a texture transform bind to no material, dropped");
+          else
+            e.texture_transforms.push_back(b);
+        }
       scene.expressions.push_back(std::move(e));
     }
   }

@@ -222,7 +222,7 @@ TEST(GltfScene, VrmOneSamplesHaveTheirHumanoidAndBinaryExpressions) {
   EXPECT_TRUE(happy->preset);
   EXPECT_TRUE(happy->is_binary);
   EXPECT_EQ(happy->override_blink, "blend");
-  EXPECT_GT(happy->texture_transform_binds, 0);
+  EXPECT_EQ(happy->texture_transforms.size(), 2u);
   EXPECT_EQ(map_tracker_outputs(s).mode, "vrm");
 }
 

@@ -40,9 +40,14 @@ struct GltfDriveMap {
 /// \brief The drive map of \p scene (see GltfDriveMap).
 GltfDriveMap map_tracker_outputs(const GltfScene& scene);
 
+/// \brief In "vrm" mode, each expression's weight (GltfScene::expressions order) for the tracker's ARKit
+/// weights: the presets of vrm_from_arkit(), as vrm1_preset_name() calls them; other expressions 0.
+std::vector<double> vrm_expression_weights(const GltfScene& scene, const GltfDriveMap& map,
+                                           const ArkitWeights& arkit);
+
 /// \brief Each mesh's morph target weights (GltfPoser::pose()'s input) for the tracker's ARKit weights.
-/// "arkit": every morph target of a shape gets its weight; "vrm": the presets of vrm_from_arkit() (as
-/// vrm1_preset_name() calls them) through each expression's binds, summed per target; "pose": zeros.
+/// "arkit": every morph target of a shape gets its weight; "vrm": vrm_expression_weights() evaluated by
+/// evaluate_vrm_expressions() (isBinary, overrides, binds); "pose": zeros.
 /// Ensures: one vector per mesh, one weight per morph target, each in [0, 1].
 std::vector<Eigen::VectorXd> morph_weights(const GltfScene& scene, const GltfDriveMap& map,
                                            const ArkitWeights& arkit);

@@ -9,16 +9,19 @@
 #include <avatar/gltf_scene.h>
 #include <avatar/preview.h>
 #include <avatar/rig.h>
+#include <avatar/vrm_expressions.h>
 
 #include <vector>
 
 namespace toonface {
 
 /// \brief One picture of \p scene with each primitive at \p positions (GltfPoser::positions()), textured
-/// by \p textures (one per scene image, decoded; an empty one draws the material's base colour).
+/// by \p textures (one per scene image, decoded; an empty one draws the material's base colour), with the
+/// materials' UV transforms of \p expressions (VRM texture transform binds) or, without, their own.
 /// \pre positions.size() == scene.primitives.size(), textures.size() == scene.images.size().
 Image preview_gltf(const GltfScene& scene, const std::vector<Points>& positions,
-                   const std::vector<Image>& textures, const PreviewView& view);
+                   const std::vector<Image>& textures, const PreviewView& view,
+                   const VrmExpressionEffect* expressions = nullptr);
 
 /// \brief A face to show: ARKit weights and a head rotation (radians, gltf_head_rotation()'s convention).
 struct PreviewFace {

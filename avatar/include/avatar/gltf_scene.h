@@ -70,9 +70,12 @@ struct GltfMaterial {
   double alpha_cutoff = 0.5;
   bool double_sided = false;
   Eigen::Vector3d emissive{0, 0, 0};
-  bool unlit = false;              ///< KHR_materials_unlit
-  bool mtoon = false;              ///< VRM MToon (VRMC_materials_mtoon or VRM 0.x materialProperties)
-  bool texture_transform = false;  ///< KHR_texture_transform on the base colour texture
+  bool unlit = false;  ///< KHR_materials_unlit
+  bool mtoon = false;  ///< VRM MToon (VRMC_materials_mtoon or VRM 0.x materialProperties)
+  /// KHR_texture_transform of the base colour texture: uv' = offset + R(rotation) (scale * uv)
+  Eigen::Vector2d uv_offset{0, 0};
+  Eigen::Vector2d uv_scale{1, 1};
+  double uv_rotation = 0.0;  ///< radians
 };
 
 /// \brief An image as stored in the file (PNG, JPEG, WebP ...), not decoded.
@@ -103,8 +106,14 @@ struct VrmExpression {
   bool is_binary = false;
   std::string override_blink = "none", override_look_at = "none", override_mouth = "none";
   std::vector<Bind> binds;
-  int material_color_binds = 0;     ///< counted; not applied yet
-  int texture_transform_binds = 0;  ///< counted; not applied yet
+  /// A material's base colour UV transform at weight 1 (see vrm_expressions.h for how weights mix).
+  struct TextureTransformBind {
+    int material = -1;
+    Eigen::Vector2d scale{1, 1};
+    Eigen::Vector2d offset{0, 0};
+  };
+  std::vector<TextureTransformBind> texture_transforms;
+  int material_color_binds = 0;  ///< counted; not applied yet
 };
 
 /// \brief Everything load_gltf_scene() found.
