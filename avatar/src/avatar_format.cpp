@@ -7,7 +7,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <set>
 #include <stdexcept>
 
@@ -15,6 +14,8 @@
 // preview.cpp, so only their declarations are included.
 #define TINYGLTF_IMPLEMENTATION
 #include "tiny_gltf_include.h"
+
+#include "gltf_accessors.h"
 
 namespace fs = std::filesystem;
 
@@ -64,93 +65,6 @@ int add_float_accessor(tinygltf::Model& model, const Matrix& values, int type, b
   }
   model.accessors.push_back(acc);
   return static_cast<int>(model.accessors.size()) - 1;
-}
-
-/// The bytes an accessor reads: its buffer, the first element's offset and the stride. Every index
-/// and range is checked first (without overflow), so a broken file is a clear error, never an
-/// out-of-range read or a huge allocation.
-struct AccessorBytes {
-  const std::vector<unsigned char>* data = nullptr;
-  size_t start = 0;
-  size_t stride = 0;
-};
-
-AccessorBytes accessor_bytes(const tinygltf::Model& model, const tinygltf::Accessor& acc, size_t element_size,
-                             const std::function<void(const std::string&)>& fail) {
-  if (acc.bufferView < 0 || acc.bufferView >= static_cast<int>(model.bufferViews.size()))
-    fail("no such buffer view");
-  const tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(acc.bufferView)];
-  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) fail("no such buffer");
-  const std::vector<unsigned char>& data = model.buffers[static_cast<size_t>(view.buffer)].data;
-  const size_t stride = view.byteStride ? view.byteStride : element_size;
-  if (stride < element_size) fail("byte stride smaller than an element");
-  const size_t size = data.size();
-  if (view.byteOffset > size || acc.byteOffset > size - view.byteOffset)
-    fail("starts past the end of its buffer");
-  const size_t start = view.byteOffset + acc.byteOffset;
-  if (acc.count > 0) {
-    const size_t room = size - start;  // bytes from the first element to the end of the buffer
-    if (room < element_size || (acc.count - 1) > (room - element_size) / stride)
-      fail("runs past the end of its buffer");
-  }
-  return {&data, start, stride};
-}
-
-/// Reads a float accessor into rows x \p cols doubles.
-Eigen::MatrixXd read_float_accessor(const tinygltf::Model& model, int index, int cols,
-                                    const std::string& path, const std::string& what) {
-  const std::function<void(const std::string&)> fail = [&](const std::string& why) {
-    throw std::runtime_error(path + ": " + what + ": " + why);
-  };
-  if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail("no such accessor");
-  const tinygltf::Accessor& acc = model.accessors[static_cast<size_t>(index)];
-  if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) fail("not float");
-  if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(acc.type)) != cols)
-    fail("expected " + std::to_string(cols) + " components");
-  const size_t element = static_cast<size_t>(cols) * sizeof(float);
-  if (acc.bufferView < 0) {
-    // All zeros (sparse accessors are not used by us); the count is still bounded, as a file cannot
-    // ask for more memory than a plausible mesh needs.
-    if (acc.count > (size_t{1} << 26)) fail("too many elements without data");
-    return Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(acc.count), cols);
-  }
-  const AccessorBytes bytes = accessor_bytes(model, acc, element, fail);
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(acc.count), cols);
-  for (size_t r = 0; r < acc.count; ++r) {
-    float f[4];
-    std::memcpy(f, bytes.data->data() + bytes.start + r * bytes.stride, element);
-    for (int c = 0; c < cols; ++c) out(static_cast<Eigen::Index>(r), c) = f[c];
-  }
-  if (!out.allFinite()) fail("NaN or infinite values");
-  return out;
-}
-
-std::vector<int> read_indices(const tinygltf::Model& model, int index, const std::string& path) {
-  const std::function<void(const std::string&)> fail = [&](const std::string& why) {
-    throw std::runtime_error(path + ": indices: " + why);
-  };
-  if (index < 0 || index >= static_cast<int>(model.accessors.size())) fail("no such accessor");
-  const tinygltf::Accessor& acc = model.accessors[static_cast<size_t>(index)];
-  const int size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(acc.componentType));
-  if (size != 1 && size != 2 && size != 4) fail("unsupported component type");
-  const AccessorBytes bytes = accessor_bytes(model, acc, static_cast<size_t>(size), fail);
-  std::vector<int> out(acc.count);
-  for (size_t i = 0; i < acc.count; ++i) {
-    const unsigned char* p = bytes.data->data() + bytes.start + i * bytes.stride;
-    if (size == 1) out[i] = p[0];
-    if (size == 2) {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      out[i] = v;
-    }
-    if (size == 4) {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      out[i] =
-          v > static_cast<std::uint32_t>(INT32_MAX) ? -1 : static_cast<int>(v);  // -1: out of range later
-    }
-  }
-  return out;
 }
 
 /// Smooth normals across UV seams: computed on the welded surface.
@@ -312,26 +226,26 @@ BlendshapeRig read_glb(const std::string& path) {
 
   BlendshapeRig rig;
   rig.name = gmesh.name.empty() ? fs::path(path).stem().string() : gmesh.name;
-  rig.neutral.positions = read_float_accessor(model, pos->second, 3, path, "POSITION");
+  rig.neutral.positions = gltf::read_numbers(model, pos->second, 3, path + ": POSITION");
   const int n = rig.neutral.vertex_count();
   if (auto uv = prim.attributes.find("TEXCOORD_0"); uv != prim.attributes.end()) {
-    rig.neutral.uvs = read_float_accessor(model, uv->second, 2, path, "TEXCOORD_0");
+    rig.neutral.uvs = gltf::read_numbers(model, uv->second, 2, path + ": TEXCOORD_0");
     if (rig.neutral.uvs.rows() != n)
       throw std::runtime_error(path + ": TEXCOORD_0 count differs from POSITION");
     rig.neutral.uvs.col(1) = (1.0 - rig.neutral.uvs.col(1).array()).matrix();
   }
-  std::vector<int> idx;
+  std::vector<std::uint32_t> idx;
   if (prim.indices >= 0) {
-    idx = read_indices(model, prim.indices, path);
+    idx = gltf::read_unsigned(model, prim.indices, 1, path + ": indices");
   } else {
-    for (int v = 0; v < n; ++v) idx.push_back(v);
+    for (int v = 0; v < n; ++v) idx.push_back(static_cast<std::uint32_t>(v));
   }
   if (idx.empty() || idx.size() % 3) throw std::runtime_error(path + ": no triangles (or a partial one)");
   rig.neutral.triangles.resize(static_cast<Eigen::Index>(idx.size() / 3), 3);
   for (size_t i = 0; i < idx.size(); ++i) {
-    if (idx[i] < 0 || idx[i] >= n)
+    if (idx[i] >= static_cast<std::uint32_t>(n))
       throw std::runtime_error(path + ": triangle index " + std::to_string(idx[i]) + " out of range");
-    rig.neutral.triangles(static_cast<Eigen::Index>(i / 3), static_cast<Eigen::Index>(i % 3)) = idx[i];
+    rig.neutral.triangles(static_cast<Eigen::Index>(i / 3), static_cast<Eigen::Index>(i % 3)) = int(idx[i]);
   }
   std::vector<std::string> names;
   if (gmesh.extras.Has("targetNames") && gmesh.extras.Get("targetNames").IsArray()) {
@@ -343,7 +257,7 @@ BlendshapeRig read_glb(const std::string& path) {
     const std::string name = t < names.size() ? names[t] : "target_" + std::to_string(t);
     Points d = Points::Zero(n, 3);
     if (p != prim.targets[t].end()) {
-      d = read_float_accessor(model, p->second, 3, path, "morph target '" + name + "'");
+      d = gltf::read_numbers(model, p->second, 3, path + ": morph target '" + name + "'");
       if (d.rows() != n)
         throw std::runtime_error(path + ": morph target '" + name + "' has " + std::to_string(d.rows()) +
                                  " vertices, the mesh has " + std::to_string(n));

@@ -7,6 +7,10 @@
 
 namespace toonface {
 
+const char* to_string(GltfDriveMode mode) {
+  return mode == GltfDriveMode::arkit ? "arkit" : mode == GltfDriveMode::vrm ? "vrm" : "pose";
+}
+
 GltfDriveMap map_tracker_outputs(const GltfScene& scene) {
   GltfDriveMap map;
   for (int m = 0; m < static_cast<int>(scene.meshes.size()); ++m) {
@@ -25,12 +29,14 @@ GltfDriveMap map_tracker_outputs(const GltfScene& scene) {
         map.vrm_preset_of.push_back(k);
       }
   }
-  map.mode = map.arkit_shapes_found >= 10 ? "arkit" : !map.vrm_presets.empty() ? "vrm" : "pose";
-  if (map.mode != "vrm") map.vrm_presets.clear(), map.vrm_preset_of.clear();
+  map.mode = map.arkit_shapes_found >= 10 ? GltfDriveMode::arkit
+             : !map.vrm_presets.empty()   ? GltfDriveMode::vrm
+                                          : GltfDriveMode::pose;
+  if (map.mode != GltfDriveMode::vrm) map.vrm_presets.clear(), map.vrm_preset_of.clear();
 
   // What nothing drives: every morph target outside the chosen route.
   std::vector<GltfMorphRef> driven;
-  if (map.mode == "arkit")
+  if (map.mode == GltfDriveMode::arkit)
     for (const auto& refs : map.arkit) driven.insert(driven.end(), refs.begin(), refs.end());
   for (int e : map.vrm_presets)
     for (const VrmExpression::Bind& b : scene.expressions[std::size_t(e)].binds)
@@ -45,7 +51,7 @@ GltfDriveMap map_tracker_outputs(const GltfScene& scene) {
 std::vector<double> vrm_expression_weights(const GltfScene& scene, const GltfDriveMap& map,
                                            const ArkitWeights& arkit) {
   std::vector<double> out(scene.expressions.size(), 0.0);
-  if (map.mode != "vrm") return out;
+  if (map.mode != GltfDriveMode::vrm) return out;
   const VrmWeights vrm = vrm_from_arkit(arkit);
   for (std::size_t i = 0; i < map.vrm_presets.size(); ++i)
     out[std::size_t(map.vrm_presets[i])] = vrm[std::size_t(map.vrm_preset_of[i])];
@@ -57,11 +63,11 @@ std::vector<Eigen::VectorXd> morph_weights(const GltfScene& scene, const GltfDri
   std::vector<Eigen::VectorXd> out;
   for (const GltfMesh& m : scene.meshes)
     out.push_back(Eigen::VectorXd::Zero(Eigen::Index(m.target_names.size())));
-  if (map.mode == "arkit")
+  if (map.mode == GltfDriveMode::arkit)
     for (int k = 0; k < kArkitCount; ++k)
       for (const GltfMorphRef& r : map.arkit[std::size_t(k)])
         out[std::size_t(r.mesh)][r.target] = arkit[std::size_t(k)];
-  if (map.mode == "vrm")
+  if (map.mode == GltfDriveMode::vrm)
     out = evaluate_vrm_expressions(scene, vrm_expression_weights(scene, map, arkit)).morph;
   for (Eigen::VectorXd& w : out) w = w.cwiseMax(0.0).cwiseMin(1.0);  // NaN-free: inputs are clamped too
   return out;

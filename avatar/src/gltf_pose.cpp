@@ -42,23 +42,17 @@ Eigen::Matrix3d gltf_head_rotation(double yaw, double pitch, double roll) {
 GltfPoser::GltfPoser(const GltfScene& scene, double neck_share) : scene_(scene), neck_share_(neck_share) {
   if (!(neck_share >= 0.0 && neck_share <= 1.0))
     throw std::invalid_argument("neck share " + std::to_string(neck_share) + " is not in [0, 1]");
-  // Parents before children: a node's depth orders it after every ancestor.
-  std::vector<int> depth(scene.nodes.size(), 0);
-  for (std::size_t i = 0; i < scene.nodes.size(); ++i)
-    for (int p = scene.nodes[i].parent; p >= 0 && depth[i] <= int(scene.nodes.size());
-         p = scene.nodes[std::size_t(p)].parent)
-      ++depth[i];
-  for (int d = 0; d <= int(scene.nodes.size()) && order_.size() < scene.nodes.size(); ++d)
-    for (std::size_t i = 0; i < scene.nodes.size(); ++i)
-      if (depth[i] == d) order_.push_back(int(i));
   worlds_.resize(scene.nodes.size());
   for (std::size_t i = 0; i < scene.nodes.size(); ++i) worlds_[i] = scene.nodes[i].world;
   positions_.resize(scene.primitives.size());
+  for (const GltfSkin& skin : scene.skins) joints_.emplace_back(skin.joints.size());
+  neck_carries_head_ =
+      scene.bones.neck >= 0 && scene.bones.head >= 0 && is_below(scene, scene.bones.head, scene.bones.neck);
   pose({}, Eigen::Matrix3d::Identity());
 }
 
 void GltfPoser::update_worlds(const Eigen::Matrix3d& neck, const Eigen::Matrix3d& head) {
-  for (int i : order_) {
+  for (int i : scene_.node_order) {
     const GltfNode& n = scene_.nodes[std::size_t(i)];
     Eigen::Matrix4d local = n.local;
     if (i == scene_.bones.neck) local = turned_local(local, n.world, neck);
@@ -68,43 +62,37 @@ void GltfPoser::update_worlds(const Eigen::Matrix3d& neck, const Eigen::Matrix3d
 }
 
 void GltfPoser::pose(const std::vector<Eigen::VectorXd>& mesh_weights, const Eigen::Matrix3d& head_rotation) {
-  const bool has_neck = scene_.bones.neck >= 0 && scene_.bones.head >= 0 &&
-                        is_below(scene_, scene_.bones.head, scene_.bones.neck);
-  const double share = has_neck ? neck_share_ : 0.0;
+  const double share = neck_carries_head_ ? neck_share_ : 0.0;
   update_worlds(fraction(head_rotation, share), fraction(head_rotation, 1.0 - share));
-  std::vector<Eigen::Matrix4d> joints;
+  for (std::size_t s = 0; s < scene_.skins.size(); ++s) {  // once per skin, whatever shares it
+    const GltfSkin& skin = scene_.skins[s];
+    for (std::size_t j = 0; j < skin.joints.size(); ++j)
+      joints_[s][j] = worlds_[std::size_t(skin.joints[j])] * skin.inverse_bind[j];
+  }
   for (std::size_t k = 0; k < scene_.primitives.size(); ++k) {
     const GltfPrimitive& p = scene_.primitives[k];
-    Points morphed = p.positions;
+    Points& out = positions_[k];
+    out = p.positions;  // the same size every frame: no allocation
     if (p.mesh >= 0 && std::size_t(p.mesh) < mesh_weights.size()) {
       const Eigen::VectorXd& w = mesh_weights[std::size_t(p.mesh)];
       for (std::size_t t = 0; t < p.targets.size() && Eigen::Index(t) < w.size(); ++t)
-        if (w[Eigen::Index(t)] != 0.0) morphed += w[Eigen::Index(t)] * p.targets[t].positions;
+        if (w[Eigen::Index(t)] != 0.0) out += w[Eigen::Index(t)] * p.targets[t].positions;
     }
     const GltfNode& node = scene_.nodes[std::size_t(p.node)];
-    Points& out = positions_[k];
-    out.resize(morphed.rows(), 3);
-    if (node.skin < 0 || p.joints.rows() == 0) {
-      const Eigen::Matrix4d& m = worlds_[std::size_t(p.node)];
-      out = (morphed * m.topLeftCorner<3, 3>().transpose()).rowwise() + m.topRightCorner<3, 1>().transpose();
-      continue;
-    }
-    const GltfSkin& skin = scene_.skins[std::size_t(node.skin)];
-    joints.resize(skin.joints.size());
-    for (std::size_t j = 0; j < skin.joints.size(); ++j)
-      joints[j] = worlds_[std::size_t(skin.joints[j])] * skin.inverse_bind[j];
-    for (Eigen::Index v = 0; v < morphed.rows(); ++v) {
-      const Eigen::Vector4d x(morphed(v, 0), morphed(v, 1), morphed(v, 2), 1.0);
+    const Eigen::Matrix4d& own = worlds_[std::size_t(p.node)];
+    const bool skinned = node.skin >= 0 && p.joints.rows() > 0;
+    for (Eigen::Index v = 0; v < out.rows(); ++v) {
+      const Eigen::Vector4d x(out(v, 0), out(v, 1), out(v, 2), 1.0);
       Eigen::Vector4d y = Eigen::Vector4d::Zero();
       double total = 0.0;
-      for (int c = 0; c < 4; ++c) {
+      for (int c = 0; skinned && c < 4; ++c) {
         const double w = p.weights(v, c);
         if (w <= 0.0) continue;
-        y += w * (joints[std::size_t(p.joints(v, c))] * x);
+        y += w * (joints_[std::size_t(node.skin)][std::size_t(p.joints(v, c))] * x);
         total += w;
       }
       // Weights should sum to 1; a vertex without any follows its node, and sums off 1 are renormalised.
-      const Eigen::Vector4d z = total > 0.0 ? Eigen::Vector4d(y / total) : worlds_[std::size_t(p.node)] * x;
+      const Eigen::Vector4d z = total > 0.0 ? Eigen::Vector4d(y / total) : Eigen::Vector4d(own * x);
       out.row(v) = z.head<3>().transpose();
     }
   }

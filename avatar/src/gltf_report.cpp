@@ -97,7 +97,7 @@ nlohmann::json gltf_scene_report(const GltfScene& scene, const GltfDriveMap& dri
           {"expressions", expressions},
           {"look_at", scene.look_at_type},
           {"drive",
-           {{"mode", drive.mode},
+           {{"mode", to_string(drive.mode)},
             {"arkit_shapes_found", drive.arkit_shapes_found},
             {"arkit", arkit},
             {"vrm_presets", presets},

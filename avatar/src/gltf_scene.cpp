@@ -235,7 +235,8 @@ void read_skins(const tinygltf::Model& model, const std::string& name, GltfScene
   }
 }
 
-// The default scene's nodes, parents first; a node reached twice (a cycle or a shared child) is an error.
+// Every node with its parent; a child of two parents is an error (nodes of a cycle have no root, so the
+// scene's traversal never reaches them).
 void read_nodes(const tinygltf::Model& model, const std::string& name, GltfScene& scene) {
   scene.nodes.resize(model.nodes.size());
   for (std::size_t i = 0; i < model.nodes.size(); ++i) {
@@ -317,7 +318,7 @@ GltfScene load_gltf_scene(const std::vector<std::uint8_t>& bytes, const std::str
   else
     for (std::size_t i = 0; i < scene.nodes.size(); ++i)
       if (scene.nodes[i].parent < 0) roots.push_back(int(i));
-  std::vector<int> order;
+  std::vector<int>& order = scene.node_order;
   std::vector<char> seen(scene.nodes.size(), 0);
   for (int r : roots) {
     if (r < 0 || r >= static_cast<int>(scene.nodes.size()) || seen[std::size_t(r)]) continue;

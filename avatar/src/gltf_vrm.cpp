@@ -1,10 +1,11 @@
 #include "gltf_vrm.h"
 
+#include <avatar/vrm_presets.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <stdexcept>
 
 namespace toonface::gltf {
@@ -44,27 +45,13 @@ std::string lower(std::string s) {
   return s;
 }
 
-// VRM 0.x preset names as VRM 1.0 calls them.
+// A VRM 0.x presetName ("a", "joy", "blink_l", any case) as VRM 1.0 calls it, "neutral", or "".
 std::string preset_name_1_0(const std::string& vrm0) {
-  static const std::map<std::string, std::string> names = {{"a", "aa"},
-                                                           {"i", "ih"},
-                                                           {"u", "ou"},
-                                                           {"e", "ee"},
-                                                           {"o", "oh"},
-                                                           {"blink", "blink"},
-                                                           {"blink_l", "blinkLeft"},
-                                                           {"blink_r", "blinkRight"},
-                                                           {"joy", "happy"},
-                                                           {"angry", "angry"},
-                                                           {"sorrow", "sad"},
-                                                           {"fun", "relaxed"},
-                                                           {"lookup", "lookUp"},
-                                                           {"lookdown", "lookDown"},
-                                                           {"lookleft", "lookLeft"},
-                                                           {"lookright", "lookRight"},
-                                                           {"neutral", "neutral"}};
-  auto it = names.find(lower(vrm0));
-  return it == names.end() ? "" : it->second;
+  const std::string name = lower(vrm0);
+  if (name == "neutral") return name;
+  for (int k = 0; k < kVrmPresetCount; ++k)
+    if (lower(vrm_preset_names()[std::size_t(k)]) == name) return vrm1_preset_name(k);
+  return "";
 }
 
 int node_index(const json& j, const GltfScene& scene) {

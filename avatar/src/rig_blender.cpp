@@ -28,10 +28,9 @@ RigBlender::RigBlender(const BlendshapeRig& rig, double sparsity) : rig_name_(ri
   const double tolerance = sparsity * std::max(bounding_box(p0).diagonal(), 1e-12);
   for (const Points& delta : rig.expressions.deltas) shapes_.push_back(sparsify(delta, tolerance));
   for (const Points& delta : rig.identities.deltas) identities_.push_back(sparsify(delta, tolerance));
-  // Exact welding: a seam's copies of a vertex share its position bit for bit, in every shape.
-  weld_ = weld_map(p0, 0.0);
   triangles_ = rig.neutral.triangles;
-  welded_normals_ = WeldedNormals(triangles_, weld_);
+  // Exact welding: a seam's copies of a vertex share its position bit for bit, in every shape.
+  welded_normals_ = WeldedNormals(triangles_, weld_map(p0, 0.0));
   welded_normals_.compute(positions_, normals_);
 }
 
@@ -56,7 +55,7 @@ void RigBlender::set_triangles(Triangles triangles) {
   if (triangles.size() > 0 && (triangles.minCoeff() < 0 || triangles.maxCoeff() >= vertex_count()))
     throw std::invalid_argument("rig '" + rig_name_ + "': a triangle index is outside [0, " +
                                 std::to_string(vertex_count()) + ")");
-  welded_normals_ = WeldedNormals(triangles, weld_);
+  welded_normals_ = WeldedNormals(triangles, welded_normals_.weld());
   triangles_ = std::move(triangles);
 }
 

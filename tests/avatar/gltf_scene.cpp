@@ -142,7 +142,8 @@ TEST(GltfScene, QuadWithSparseTargetsQuantizedUvsAndAStrip) {
   const GltfDriveMap d = map_tracker_outputs(s);
   EXPECT_EQ(d.arkit[std::size_t(arkit_index("jawOpen"))], (std::vector<GltfMorphRef>{{0, 0}}));
   EXPECT_EQ(d.arkit[std::size_t(arkit_index("eyeBlinkLeft"))], (std::vector<GltfMorphRef>{{0, 1}}));
-  EXPECT_EQ(d.mode, "pose");  // 2 ARKit shapes are not perfect sync, and there are no VRM presets
+  EXPECT_EQ(d.mode,
+            GltfDriveMode::pose);  // 2 ARKit shapes are not perfect sync, and there are no VRM presets
 }
 
 TEST(GltfScene, BrokenFilesGiveOneLineErrorsNamingThePart) {
@@ -198,7 +199,7 @@ TEST(GltfScene, ReadyPlayerMeAvatarHasItsMeshesBonesAndTheArkitShapesOnEveryFace
       EXPECT_LT((m - Eigen::Matrix4d::Identity()).cwiseAbs().maxCoeff(), 1e-3) << m;
     }
   const GltfDriveMap d = map_tracker_outputs(s);
-  EXPECT_EQ(d.mode, "arkit");
+  EXPECT_EQ(d.mode, GltfDriveMode::arkit);
   EXPECT_EQ(d.arkit_shapes_found, 52);
   EXPECT_EQ(d.arkit[std::size_t(arkit_index("jawOpen"))].size(), 4u);  // head, teeth, both eyes
   EXPECT_EQ(d.undriven.size(), 60u);                                   // the 15 visemes on those 4 meshes
@@ -223,7 +224,7 @@ TEST(GltfScene, VrmOneSamplesHaveTheirHumanoidAndBinaryExpressions) {
   EXPECT_TRUE(happy->is_binary);
   EXPECT_EQ(happy->override_blink, "blend");
   EXPECT_EQ(happy->texture_transforms.size(), 2u);
-  EXPECT_EQ(map_tracker_outputs(s).mode, "vrm");
+  EXPECT_EQ(map_tracker_outputs(s).mode, GltfDriveMode::vrm);
 }
 
 TEST(GltfPoser, ReadyPlayerMeRestPoseTurnedHeadAndOpenJaw) {
@@ -279,7 +280,7 @@ TEST(GltfDrive, MorphWeightsFollowArkitNamesOrTheVrmPresets) {
   // target, weight 60), Joy without binds.
   const GltfScene s = load_gltf_scene(test::source_file("tests/fuzz/corpus/glb/vrm0_skinned.vrm"));
   const GltfDriveMap map = map_tracker_outputs(s);
-  ASSERT_EQ(map.mode, "vrm");
+  ASSERT_EQ(map.mode, GltfDriveMode::vrm);
   ArkitWeights a{};
   a[std::size_t(arkit_index("eyeBlinkLeft"))] = 1.0;  // a wink: Blink 0, Blink_L 1
   std::vector<Eigen::VectorXd> w = morph_weights(s, map, a);

@@ -20,6 +20,13 @@ struct GltfMorphRef {
   bool operator==(const GltfMorphRef&) const = default;
 };
 
+/// \brief How an avatar's expressions are driven: arkit (perfect sync: >= 10 ARKit shapes), vrm (its VRM
+/// presets) or pose (no expressions: the head pose only).
+enum class GltfDriveMode { arkit, vrm, pose };
+
+/// \brief "arkit", "vrm" or "pose".
+const char* to_string(GltfDriveMode mode);
+
 /// \brief Where each tracker output goes on an avatar.
 ///
 /// Represents: per ARKit shape, every morph target named as that shape in any spelling
@@ -29,9 +36,7 @@ struct GltfMorphRef {
 struct GltfDriveMap {
   std::array<std::vector<GltfMorphRef>, kArkitCount> arkit;
   int arkit_shapes_found = 0;  ///< ARKit shapes with at least one morph target
-  /// "arkit" (perfect sync: >= 10 ARKit shapes), "vrm" (VRM presets), or "pose" (no expressions: the
-  /// head pose only)
-  std::string mode;
+  GltfDriveMode mode = GltfDriveMode::pose;
   std::vector<int> vrm_presets;    ///< indices in GltfScene::expressions driven in "vrm" mode
   std::vector<int> vrm_preset_of;  ///< per vrm_presets entry, its index in vrm_preset_names()
   std::vector<GltfMorphRef> undriven;

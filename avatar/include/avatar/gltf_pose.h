@@ -50,8 +50,9 @@ class GltfPoser {
 
   const GltfScene& scene_;
   double neck_share_;
-  std::vector<int> order_;  // nodes, parents before children
+  bool neck_carries_head_ = false;  // the head bone is below the neck bone: the turn is shared
   std::vector<Eigen::Matrix4d> worlds_;
+  std::vector<std::vector<Eigen::Matrix4d>> joints_;  // per skin: joint world * inverse bind, this pose
   std::vector<Points> positions_;
 };
 

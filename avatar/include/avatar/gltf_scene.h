@@ -122,6 +122,7 @@ struct GltfScene {
   std::string generator;
   std::string vrm;  ///< "1.0", "0.x" or "" (plain glTF)
   std::vector<GltfNode> nodes;
+  std::vector<int> node_order;  ///< the default scene's nodes, parents before children (world matrices set)
   std::vector<GltfMesh> meshes;
   std::vector<GltfPrimitive> primitives;
   std::vector<GltfSkin> skins;

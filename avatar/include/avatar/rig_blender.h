@@ -48,7 +48,7 @@ class RigBlender {
   const PointsF& positions() const { return positions_; }
   const PointsF& normals() const { return normals_; }
   /// \brief Each vertex's weld group representative (weld_map() at tolerance 0 of the neutral).
-  const std::vector<int>& weld() const { return weld_; }
+  const std::vector<int>& weld() const { return welded_normals_.weld(); }
   const Triangles& triangles() const { return triangles_; }
 
   int vertex_count() const { return static_cast<int>(positions_.rows()); }
@@ -74,9 +74,8 @@ class RigBlender {
   PointsF normals_;
   std::vector<SparseShape> shapes_;  // expressions
   std::vector<SparseShape> identities_;
-  std::vector<int> weld_;
   Triangles triangles_;
-  WeldedNormals welded_normals_;  // of triangles_ and weld_
+  WeldedNormals welded_normals_;  // of triangles_ and the weld map (it owns the map)
   long last_applied_offsets_ = 0;
 };
 
