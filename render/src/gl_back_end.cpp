@@ -6,6 +6,7 @@
 #include "gl.h"
 #include "toon_shaders.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -44,12 +45,14 @@ GlBackEnd::GlBackEnd(GlContext& context, const BackEndMesh& mesh, int width, int
                  mesh.triangles.data(), GL_STATIC_DRAW);
     glBindVertexArray(0);
 
-    if (mesh.textured()) {
-      glGenTextures(1, &texture_);
-      glBindTexture(GL_TEXTURE_2D, texture_);
+    for (const Image& image : mesh.textures) {
+      unsigned& texture = textures_.emplace_back(0);
+      if (image.empty()) continue;
+      glGenTextures(1, &texture);
+      glBindTexture(GL_TEXTURE_2D, texture);
       glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, mesh.texture.width, mesh.texture.height, 0, GL_RGBA,
-                   GL_UNSIGNED_BYTE, mesh.texture.rgba.data());
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                   image.rgba.data());
       glGenerateMipmap(GL_TEXTURE_2D);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -94,23 +97,33 @@ void GlBackEnd::destroy() {
   glDeleteFramebuffers(1, &fbo_);
   glDeleteRenderbuffers(1, &color_rb_);
   glDeleteRenderbuffers(1, &depth_rb_);
-  glDeleteTextures(1, &texture_);
+  if (!textures_.empty()) glDeleteTextures(GLsizei(textures_.size()), textures_.data());
+  textures_.clear();
   glDeleteBuffers(1, &ebo_);
   glDeleteBuffers(1, &uv_vbo_);
   glDeleteBuffers(1, &vertex_vbo_);
   glDeleteVertexArrays(1, &vao_);
   glDeleteProgram(toon_program_);
   glDeleteProgram(id_program_);
-  fbo_ = color_rb_ = depth_rb_ = texture_ = ebo_ = uv_vbo_ = vertex_vbo_ = vao_ = toon_program_ = 0;
+  fbo_ = color_rb_ = depth_rb_ = ebo_ = uv_vbo_ = vertex_vbo_ = vao_ = toon_program_ = 0;
   id_program_ = 0;
 }
 
 void GlBackEnd::set_vertices(const PointsF& positions, const PointsF& normals) {
   context_.make_current();
+  positions_ = positions.data();
   const GLsizeiptr block = GLsizeiptr(3 * size_t(mesh_.vertex_count) * sizeof(float));
   glBindBuffer(GL_ARRAY_BUFFER, vertex_vbo_);
   glBufferSubData(GL_ARRAY_BUFFER, 0, block, positions.data());
   glBufferSubData(GL_ARRAY_BUFFER, block, block, normals.data());
+}
+
+void GlBackEnd::set_uvs(const std::vector<float>& uvs) {
+  if (uvs.size() != 2 * size_t(mesh_.vertex_count) || uv_vbo_ == 0)
+    throw std::invalid_argument("GlBackEnd: set_uvs needs 2 per vertex of a mesh with uvs");
+  context_.make_current();
+  glBindBuffer(GL_ARRAY_BUFFER, uv_vbo_);
+  glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(uvs.size() * sizeof(float)), uvs.data());
 }
 
 void GlBackEnd::begin_pass(const cv::Vec4f& clear_rgba) const {
@@ -133,24 +146,81 @@ void GlBackEnd::end_pass() const {
   glDisable(GL_DEPTH_TEST);
 }
 
+void GlBackEnd::use_material(int material, const ToonShading& shading) const {
+  const BackEndMaterial& m = mesh_.materials[size_t(material)];
+  const bool textured = m.texture >= 0 && size_t(m.texture) < textures_.size() &&
+                        textures_[size_t(m.texture)] != 0 && uv_vbo_ != 0;
+  glBindTexture(GL_TEXTURE_2D, textured ? textures_[size_t(m.texture)] : 0);
+  glUniform1i(gl::uniform(toon_program_, "textured"), textured);
+  glUniform4f(gl::uniform(toon_program_, "base_factor"), m.base_color[0], m.base_color[1], m.base_color[2],
+              m.base_color[3]);
+  glUniform3f(gl::uniform(toon_program_, "emissive"), m.emissive[0], m.emissive[1], m.emissive[2]);
+  glUniform1i(gl::uniform(toon_program_, "unlit"), m.unlit);
+  glUniform1i(gl::uniform(toon_program_, "masked"), m.alpha_mode == AlphaMode::mask && textured);
+  glUniform1f(gl::uniform(toon_program_, "cutoff"), m.alpha_cutoff);
+  glUniform1i(gl::uniform(toon_program_, "double_sided"), m.double_sided);
+  if (m.double_sided)
+    glDisable(GL_CULL_FACE);
+  else
+    glEnable(GL_CULL_FACE);
+}
+
 void GlBackEnd::draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection,
                      const std::vector<TriangleRun>& runs, const ToonShading& shading) {
   context_.make_current();
   const cv::Vec3b& bg = shading.background;
   begin_pass({bg[2] / 255.f, bg[1] / 255.f, bg[0] / 255.f, 1.f});
   glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, texture_);
   glUseProgram(toon_program_);
   glUniformMatrix4fv(gl::uniform(toon_program_, "model_view"), 1, GL_FALSE, model_view.data());
   glUniformMatrix4fv(gl::uniform(toon_program_, "projection"), 1, GL_FALSE, projection.data());
-  glUniform1i(gl::uniform(toon_program_, "textured"), texture_ != 0);
   const float base_color[3] = {shading.base_color[0], shading.base_color[1], shading.base_color[2]};
   glUniform3fv(gl::uniform(toon_program_, "base_color"), 1, base_color);
   glUniform3f(gl::uniform(toon_program_, "light"), shading.light.x(), shading.light.y(), shading.light.z());
-  for (const TriangleRun& run : runs)
-    glDrawElements(GL_TRIANGLES, 3 * run.count, GL_UNSIGNED_INT,
-                   reinterpret_cast<void*>(3 * size_t(run.first) * sizeof(std::uint32_t)));
+  glUniform1i(gl::uniform(toon_program_, "toon"), shading.toon);
+  glUniform1f(gl::uniform(toon_program_, "ambient"), shading.ambient);
+  auto draw_range = [](int first, int count) {
+    glDrawElements(GL_TRIANGLES, 3 * count, GL_UNSIGNED_INT,
+                   reinterpret_cast<void*>(3 * size_t(first) * sizeof(std::uint32_t)));
+  };
+  // Opaque and masked pieces in order, each run split where the material changes; blended ones after,
+  // far pieces first (by their triangles' mean view depth), without depth writes.
+  std::vector<std::pair<float, int>> blended;  // (view depth, piece)
+  for (const TriangleRun& run : runs) {
+    int k = int(std::upper_bound(mesh_.piece_first.begin(), mesh_.piece_first.end(), run.first) -
+                mesh_.piece_first.begin()) - 1;
+    for (; k < mesh_.piece_count() && mesh_.piece_first[size_t(k)] < run.first + run.count; ++k) {
+      const int first = std::max(run.first, mesh_.piece_first[size_t(k)]);
+      const int last = std::min(run.first + run.count, mesh_.piece_first[size_t(k) + 1]);
+      const int material = mesh_.material_of_piece(k);
+      if (mesh_.materials[size_t(material)].alpha_mode == AlphaMode::blend) {
+        blended.emplace_back(piece_depth(k, model_view), k);
+        continue;
+      }
+      use_material(material, shading);
+      draw_range(first, last - first);
+    }
+  }
+  if (!blended.empty()) {
+    std::sort(blended.begin(), blended.end());
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    for (const auto& [depth, k] : blended) {
+      use_material(mesh_.material_of_piece(k), shading);
+      draw_range(mesh_.piece_first[size_t(k)], mesh_.piece_first[size_t(k) + 1] - mesh_.piece_first[size_t(k)]);
+    }
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+  }
   end_pass();
+}
+
+float GlBackEnd::piece_depth(int piece, const Eigen::Matrix4f& model_view) const {
+  // View z of the piece's first vertex as a cheap proxy (pieces are small cards: hair, lashes).
+  const int v = mesh_.triangles(mesh_.piece_first[size_t(piece)], 0);
+  const Eigen::Vector4f p(positions_[3 * size_t(v)], positions_[3 * size_t(v) + 1], positions_[3 * size_t(v) + 2], 1.f);
+  return (model_view * p).z();
 }
 
 cv::Mat GlBackEnd::read_color() {

@@ -5,6 +5,8 @@
 
 #include "render_back_end.h"
 
+#include <vector>
+
 namespace toonface {
 
 /// \brief RenderBackEnd on the GL driver of \p context.
@@ -21,6 +23,7 @@ class GlBackEnd final : public RenderBackEnd {
   GlBackEnd& operator=(const GlBackEnd&) = delete;
 
   void set_vertices(const PointsF& positions, const PointsF& normals) override;
+  void set_uvs(const std::vector<float>& uvs) override;
   void draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection,
             const std::vector<TriangleRun>& runs, const ToonShading& shading) override;
   cv::Mat read_color() override;
@@ -33,14 +36,18 @@ class GlBackEnd final : public RenderBackEnd {
   void destroy();
   void begin_pass(const cv::Vec4f& clear_rgba) const;
   void end_pass() const;
+  void use_material(int material, const ToonShading& shading) const;
+  float piece_depth(int piece, const Eigen::Matrix4f& model_view) const;
 
   GlContext& context_;
   const BackEndMesh& mesh_;
   int width_, height_;
-  unsigned vao_ = 0, vertex_vbo_ = 0, uv_vbo_ = 0, ebo_ = 0, texture_ = 0;
+  unsigned vao_ = 0, vertex_vbo_ = 0, uv_vbo_ = 0, ebo_ = 0;
+  std::vector<unsigned> textures_;  // per mesh texture (0 for an empty one)
   unsigned toon_program_ = 0, id_program_ = 0;
   unsigned fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;
   cv::Mat depth_;  // read back inside the box asked for
+  const float* positions_ = nullptr;  // the last set_vertices() (for sorting blended pieces)
 };
 
 }  // namespace toonface

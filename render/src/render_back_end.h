@@ -12,15 +12,38 @@
 
 namespace toonface {
 
-/// \brief The rig as a back end draws it, fixed for the back end's life.
+/// \brief How a material's alpha is used (glTF's alphaMode).
+enum class AlphaMode { opaque, mask, blend };
+
+/// \brief How one group of triangles is coloured: albedo = base_color * its texture (or, without one,
+/// ToonShading::base_color), lit by the shading mode unless unlit, plus emissive.
+struct BackEndMaterial {
+  cv::Vec4f base_color{1, 1, 1, 1};  ///< RGBA 0..1, in the texture's (sRGB) space
+  int texture = -1;                  ///< index in BackEndMesh::textures, or -1
+  AlphaMode alpha_mode = AlphaMode::opaque;
+  float alpha_cutoff = 0.5f;  ///< mask: fragments with alpha below it are not drawn
+  bool double_sided = false;  ///< back faces drawn too, with the normal flipped
+  bool unlit = false;         ///< albedo as it is (KHR_materials_unlit)
+  cv::Vec3f emissive{0, 0, 0};
+};
+
+/// \brief The mesh as a back end draws it, fixed for the back end's life.
 struct BackEndMesh {
   int vertex_count = 0;
   Triangles triangles;           ///< counter-clockwise from outside, sorted by piece
   std::vector<int> piece_first;  ///< piece k is triangles [piece_first[k], piece_first[k + 1])
   std::vector<float> uvs;        ///< 2 per vertex with t flipped (image rows top-down), or empty
-  Image texture;                 ///< RGBA; used only with uvs; empty: base_color
+  std::vector<Image> textures;   ///< RGBA; used only with uvs
+  std::vector<BackEndMaterial> materials;  ///< at least one
+  std::vector<int> piece_material;         ///< per piece, index in materials (empty: all material 0)
   int piece_count() const { return piece_first.empty() ? 0 : static_cast<int>(piece_first.size()) - 1; }
-  bool textured() const { return !texture.empty() && !uvs.empty(); }
+  int material_of_piece(int piece) const { return piece_material.empty() ? 0 : piece_material[size_t(piece)]; }
+  bool textured() const {
+    if (uvs.empty()) return false;
+    for (const BackEndMaterial& m : materials)
+      if (m.texture >= 0 && m.texture < int(textures.size()) && !textures[size_t(m.texture)].empty()) return true;
+    return false;
+  }
 };
 
 /// \brief Consecutive triangles drawn together: [first, first + count).
@@ -34,6 +57,9 @@ struct ToonShading {
   Eigen::Vector3f light{0, 0, 1};  ///< towards the key light, unit, view space
   cv::Vec3f base_color{1, 1, 1};   ///< RGB 0..1, when there is no texture
   cv::Vec3b background{0, 0, 0};   ///< BGR
+  /// true: the toon ramp; false: plain diffuse, albedo * (ambient + (1 - ambient) * max(n.l, 0)).
+  bool toon = true;
+  float ambient = 0.55f;
 };
 
 /// \brief A rasterizer of one BackEndMesh into an offscreen target of one size.
@@ -50,6 +76,8 @@ class RenderBackEnd {
   /// \brief Takes the blended vertices for the next draws: model positions and unit normals, one row
   /// per mesh vertex.
   virtual void set_vertices(const PointsF& positions, const PointsF& normals) = 0;
+  /// \brief Replaces the mesh's uvs (same layout) for the next draws, e.g. for animated UV transforms.
+  virtual void set_uvs(const std::vector<float>& uvs) = 0;
 
   /// \brief Draws \p runs of the mesh's triangles, toon-shaded, over the background.
   /// \p model_view must be a rigid motion (normals use its rotation).

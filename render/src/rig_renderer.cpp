@@ -86,8 +86,10 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
       mesh.uvs[2 * size_t(v)] = static_cast<float>(rig.neutral.uvs(v, 0));
       mesh.uvs[2 * size_t(v) + 1] = static_cast<float>(1.0 - rig.neutral.uvs(v, 1));  // image rows top-down
     }
-    mesh.texture = rig.texture;
+    mesh.textures = {rig.texture};
   }
+  mesh.materials.resize(1);
+  if (!rig.texture.empty() && rig.neutral.has_uvs()) mesh.materials[0].texture = 0;
   hidden_ = std::make_unique<HiddenParts>();
 
   // Framing: the neutral's box centred, fit in both directions with a margin.

@@ -34,18 +34,43 @@ SoftRasterizer::SoftRasterizer(const BackEndMesh& mesh, int width, int height, i
   ids_.create(height, width, CV_32S);
   depth_.setTo(1.f);
   ids_.setTo(0);
-  uvs_ = mesh.uvs.empty() ? nullptr : mesh.uvs.data();
+  if (mesh.materials.empty()) throw std::invalid_argument("SoftRasterizer: the mesh has no material");
   triangles_ = mesh.triangles.data();
-  if (mesh.textured()) set_texture(mesh.texture);
   triangle_piece_.resize(size_t(mesh.triangles.rows()));
-  for (int k = 0; k < mesh.piece_count(); ++k)
-    std::fill(triangle_piece_.begin() + mesh.piece_first[size_t(k)],
-              triangle_piece_.begin() + mesh.piece_first[size_t(k) + 1], k);
+  triangle_material_.resize(size_t(mesh.triangles.rows()));
+  vertex_texture_.assign(size_t(mesh.vertex_count), -1);
+  for (int k = 0; k < mesh.piece_count(); ++k) {
+    const int first = mesh.piece_first[size_t(k)], last = mesh.piece_first[size_t(k) + 1];
+    const int material = mesh.material_of_piece(k);
+    if (material < 0 || material >= int(mesh.materials.size()))
+      throw std::invalid_argument("SoftRasterizer: piece material out of range");
+    std::fill(triangle_piece_.begin() + first, triangle_piece_.begin() + last, k);
+    std::fill(triangle_material_.begin() + first, triangle_material_.begin() + last, material);
+    const int texture = mesh.materials[size_t(material)].texture;
+    for (int t = first; t < last; ++t)
+      for (int i = 0; i < 3; ++i) vertex_texture_[size_t(mesh.triangles(t, i))] = texture;
+  }
+  for (const BackEndMaterial& m : mesh.materials) {
+    TriangleFlags f;
+    f.blend = m.alpha_mode == AlphaMode::blend;
+    f.mask = m.alpha_mode == AlphaMode::mask && m.texture >= 0;
+    f.double_sided = m.double_sided;
+    any_flags_ = any_flags_ || f.blend || f.mask || f.double_sided;
+    material_flags_.push_back(f);
+  }
+  set_textures(mesh.textures);
+  if (!mesh.uvs.empty()) set_texel_uvs(mesh.uvs);
 }
 
 void SoftRasterizer::set_vertices(const PointsF& positions, const PointsF& normals) {
   positions_ = positions.data();
   normals_ = normals.data();
+}
+
+void SoftRasterizer::set_uvs(const std::vector<float>& uvs) {
+  if (uvs.size() != 2 * size_t(mesh_.vertex_count))
+    throw std::invalid_argument("SoftRasterizer: set_uvs needs 2 per vertex");
+  set_texel_uvs(uvs);
 }
 
 void SoftRasterizer::draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection,
@@ -115,25 +140,81 @@ void SoftRasterizer::queue(int first, int count) {
     }
 }
 
+template <typename Fragment>
+void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fragment& fragment) {
+  const int* tri = triangles_ + 3 * size_t(t);
+  const Clip* v[3] = {&clip_[size_t(tri[0])], &clip_[size_t(tri[1])], &clip_[size_t(tri[2])]};
+  const bool inside = v[0]->z >= -v[0]->w && v[1]->z >= -v[1]->w && v[2]->z >= -v[2]->w;
+  if (inside) {
+    // Outside this band's rows (pixel centres at +0.5; one pixel of slack for rounding): skip.
+    const float lo = std::min({v[0]->sy, v[1]->sy, v[2]->sy}), hi = std::max({v[0]->sy, v[1]->sy, v[2]->sy});
+    if (hi < float(band.y0) - 1.f || lo > float(band.y1) + 1.f) return;
+    const float x[3] = {v[0]->sx, v[1]->sx, v[2]->sx}, y[3] = {v[0]->sy, v[1]->sy, v[2]->sy};
+    const float z[3] = {v[0]->sz, v[1]->sz, v[2]->sz};
+    raster_triangle(x, y, z, cull_back, band, fragment);
+  } else {
+    const Clip in[3] = {*v[0], *v[1], *v[2]};
+    draw_clipped(in, cull_back, band, fragment);
+  }
+}
+
 void SoftRasterizer::raster_band(Band& band) {
+  int id = 0;
+  // Opaque fragments: LESS against the buffer; z < 0 is in front of the near plane.
+  auto opaque = [&](int px, float z, float* depth, std::int32_t* ids, int) {
+    if (!(z < depth[px] && z >= 0.f)) return false;
+    depth[px] = z;
+    ids[px] = id;
+    return true;
+  };
+  // Masked fragments: as opaque, if the material's alpha there reaches its cutoff.
+  const float sx = 2.f / width_, sy = 2.f / height_;
+  auto masked = [&](int px, float z, float* depth, std::int32_t* ids, int py) {
+    if (!(z < depth[px] && z >= 0.f)) return false;
+    const Planes& p = band.planes[size_t(id - 1)];
+    float rgba[4];
+    if (!surface_rgba(id - 1, p, (px + 0.5f) * sx - 1.f, (py + 0.5f) * sy - 1.f, rgba)) return false;
+    if (rgba[3] < mesh_.materials[size_t(triangle_material_[size_t(id - 1)])].alpha_cutoff) return false;
+    depth[px] = z;
+    ids[px] = id;
+    return true;
+  };
   for (const auto& [first, count] : ranges_)
     for (int t = first; t < first + count; ++t) {
-      const int* tri = triangles_ + 3 * size_t(t);
-      const Clip* v[3] = {&clip_[size_t(tri[0])], &clip_[size_t(tri[1])], &clip_[size_t(tri[2])]};
-      const bool inside = v[0]->z >= -v[0]->w && v[1]->z >= -v[1]->w && v[2]->z >= -v[2]->w;
-      if (inside) {
-        // Outside this band's rows (pixel centres at +0.5; one pixel of slack for rounding): skip.
-        const float lo = std::min({v[0]->sy, v[1]->sy, v[2]->sy}),
-                    hi = std::max({v[0]->sy, v[1]->sy, v[2]->sy});
-        if (hi < float(band.y0) - 1.f || lo > float(band.y1) + 1.f) continue;
-        const float x[3] = {v[0]->sx, v[1]->sx, v[2]->sx}, y[3] = {v[0]->sy, v[1]->sy, v[2]->sy};
-        const float z[3] = {v[0]->sz, v[1]->sz, v[2]->sz};
-        raster_triangle(x, y, z, t + 1, band);
+      id = t + 1;
+      if (!any_flags_) {
+        draw_triangle(t, true, band, opaque);
+        continue;
+      }
+      const TriangleFlags& f = material_flags_[size_t(triangle_material_[size_t(t)])];
+      if (f.blend) continue;  // drawn by blend_band()
+      if (f.mask) {
+        if (band.plane_frame[size_t(t)] != frame_) setup_planes(t, band);
+        draw_triangle(t, !f.double_sided, band, masked);
       } else {
-        const Clip in[3] = {*v[0], *v[1], *v[2]};
-        draw_clipped(in, t + 1, band);
+        draw_triangle(t, !f.double_sided, band, opaque);
       }
     }
+}
+
+void SoftRasterizer::blend_band(cv::Mat& bgr, const ToonShading& shading, Band& band) {
+  // Back to front, each fragment in front of what is drawn shaded and blended over it (no depth write).
+  int id = 0;
+  auto blended = [&](int px, float z, float* depth, std::int32_t*, int py) {
+    if (!(z < depth[px] && z >= 0.f)) return false;
+    float rgba[4];
+    if (!shade_pixel(id - 1, band.planes[size_t(id - 1)], px, py, shading, rgba)) return false;
+    cv::Vec3b& out = bgr.at<cv::Vec3b>(py, px);
+    const float a = std::clamp(rgba[3], 0.f, 1.f);
+    for (int c = 0; c < 3; ++c)
+      out[2 - c] = static_cast<std::uint8_t>(std::clamp(rgba[c] * a * 255.f + out[2 - c] * (1.f - a) + 0.5f, 0.f, 255.f));
+    return true;
+  };
+  for (const auto& [depth, t] : blended_) {
+    id = t + 1;
+    if (band.plane_frame[size_t(t)] != frame_) setup_planes(t, band);
+    draw_triangle(t, !material_flags_[size_t(triangle_material_[size_t(t)])].double_sided, band, blended);
+  }
 }
 
 void SoftRasterizer::finish(cv::Mat* bgr, const ToonShading& shading) {
@@ -141,13 +222,26 @@ void SoftRasterizer::finish(cv::Mat* bgr, const ToonShading& shading) {
     bgr->create(height_, width_, CV_8UC3);
     bgr->setTo(cv::Scalar(shading.background[0], shading.background[1], shading.background[2]));
   }
+  // The blended triangles, far first (view depth of their centre: -z grows away from the camera).
+  blended_.clear();
+  if (bgr && any_flags_)
+    for (const auto& [first, count] : ranges_)
+      for (int t = first; t < first + count; ++t)
+        if (material_flags_[size_t(triangle_material_[size_t(t)])].blend) {
+          const int* tri = triangles_ + 3 * size_t(t);
+          const float z = clip_[size_t(tri[0])].vz + clip_[size_t(tri[1])].vz + clip_[size_t(tri[2])].vz;
+          blended_.emplace_back(z, t);
+        }
+  std::stable_sort(blended_.begin(), blended_.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   auto run = [&](Band& band) {
     raster_band(band);
     if (bgr) shade_band(*bgr, shading, band);
+    if (bgr && !blended_.empty()) blend_band(*bgr, shading, band);
   };
   for (Band& band : bands_) {  // sized here: nothing allocates on the worker threads
     const int capacity = width_ + 4;
-    band.batch.resize(size_t(3 * kAttributes + 8) * capacity);
+    band.batch.resize(size_t(3 * kAttributes + 9) * capacity);  // + 9 outputs per pixel (soft_shading.cpp)
     band.xs.resize(size_t(capacity));
   }
   // The bands touch disjoint rows (depth, ids, image) and their own plane caches.
@@ -157,7 +251,8 @@ void SoftRasterizer::finish(cv::Mat* bgr, const ToonShading& shading) {
   for (std::thread& worker : workers) worker.join();
 }
 
-void SoftRasterizer::draw_clipped(const Clip* in, int id, Band& band) {
+template <typename Fragment>
+void SoftRasterizer::draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment& fragment) {
   // Near plane (z >= -w) in clip space; the polygon (up to 4 vertices) goes out as a fan.
   float px[4], py[4], pz[4], pw[4];
   int n = 0;
@@ -185,11 +280,13 @@ void SoftRasterizer::draw_clipped(const Clip* in, int id, Band& band) {
   for (int i = 1; i + 1 < n; ++i) {
     const float x[3] = {sx[0], sx[i], sx[i + 1]}, y[3] = {sy[0], sy[i], sy[i + 1]};
     const float z[3] = {sz[0], sz[i], sz[i + 1]};
-    raster_triangle(x, y, z, id, band);
+    raster_triangle(x, y, z, cull_back, band, fragment);
   }
 }
 
-void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const float* fz, int id, Band& band) {
+template <typename Fragment>
+void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const float* fz, bool cull_back,
+                                     Band& band, Fragment& fragment) {
   std::int64_t X[3], Y[3];
   for (int i = 0; i < 3; ++i) {
     X[i] = to_fixed(fx[i]);
@@ -197,10 +294,13 @@ void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const flo
   }
   std::int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
   // Front faces are clockwise in window coordinates (glFrontFace(GL_CW)): negative area. Back faces
-  // and degenerate triangles are culled; front faces are reordered counter-clockwise.
-  if (area >= 0) return;
+  // (unless drawn) and degenerate triangles are culled; the rest are ordered counter-clockwise.
+  if (area == 0 || (area > 0 && cull_back)) return;
   int order[3] = {0, 2, 1};
-  area = -area;
+  if (area > 0)
+    order[1] = 1, order[2] = 2;
+  else
+    area = -area;
   const std::int64_t x0 = X[order[0]], y0 = Y[order[0]], x1 = X[order[1]], y1 = Y[order[1]];
   const std::int64_t x2 = X[order[2]], y2 = Y[order[2]];
   const float z0 = fz[order[0]], z1 = fz[order[1]], z2 = fz[order[2]];
@@ -251,13 +351,7 @@ void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const flo
     float z = static_cast<float>(z_row0 + (py - by0) * dzdy);
     const float step_z = static_cast<float>(dzdx);
     for (int px = bx0; px <= bx1; ++px, z += step_z) {
-      if ((w0 | w1 | w2) >= 0) {
-        if (z < depth[px] && z >= 0.f) {  // LESS against the buffer; z < 0 is in front of the near plane
-          depth[px] = z;
-          ids[px] = id;
-          any = true;
-        }
-      }
+      if ((w0 | w1 | w2) >= 0 && fragment(px, z, depth, ids, py)) any = true;
       w0 -= e12.dy * step, w1 -= e20.dy * step, w2 -= e01.dy * step;
     }
     e12.value += e12.dx * step, e20.value += e20.dx * step, e01.value += e01.dx * step;

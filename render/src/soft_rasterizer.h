@@ -16,14 +16,16 @@
 
 namespace toonface {
 
-/// \brief A depth-buffered triangle rasterizer with a visibility buffer, then one toon-shading pass
-/// over the visible pixels (each pixel shaded once, whatever the overdraw).
+/// \brief A depth-buffered triangle rasterizer with a visibility buffer, then one shading pass over the
+/// visible pixels (each pixel shaded once, whatever the overdraw), then the blended triangles.
 ///
-/// Represents: the render target (depth, triangle per pixel) of one output size, and a mip-mapped copy
-/// of the mesh's texture. Follows GL's conventions as RigRenderer sets them: pixel centres at +0.5,
+/// Represents: the render target (depth, triangle per pixel) of one output size, and mip-mapped copies
+/// of the mesh's textures. Follows GL's conventions as RigRenderer sets them: pixel centres at +0.5,
 /// depth test LESS against a cleared 1.0, clockwise front faces (window coordinates) with back faces
-/// culled, near and far clipping, perspective-correct attributes, LINEAR_MIPMAP_NEAREST sampling with
-/// REPEAT wrapping, fwidth as the forward differences to the next pixel in x and y.
+/// culled unless the material is double-sided, near and far clipping, perspective-correct attributes,
+/// LINEAR_MIPMAP_NEAREST sampling with REPEAT wrapping, fwidth as the forward differences to the next
+/// pixel in x and y. Masked materials drop fragments below their cutoff before the depth write; blended
+/// ones are drawn last, back to front (by triangle centre), over what is drawn, without depth writes.
 /// Requires: as RenderBackEnd.
 class SoftRasterizer final : public RenderBackEnd {
  public:
@@ -33,6 +35,7 @@ class SoftRasterizer final : public RenderBackEnd {
   SoftRasterizer(const BackEndMesh& mesh, int width, int height, int threads = 1);
 
   void set_vertices(const PointsF& positions, const PointsF& normals) override;
+  void set_uvs(const std::vector<float>& uvs) override;
   void draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection,
             const std::vector<TriangleRun>& runs, const ToonShading& shading) override;
   cv::Mat read_color() override;
@@ -51,7 +54,7 @@ class SoftRasterizer final : public RenderBackEnd {
     float nx, ny, nz;  // view-space normal
     float vx, vy, vz;  // view-space position
   };
-  static constexpr int kAttributes = 9;  // 1 (the barycentric sum), normal, to-eye vector, uv
+  static constexpr int kAttributes = 9;  // 1 (the barycentric sum), normal, to-eye vector, uv (texels)
   struct Planes {                        // per triangle: sum_i c_i attr_i = k + a px + b py (NDC)
     float k[kAttributes], a[kAttributes], b[kAttributes];
   };
@@ -63,6 +66,10 @@ class SoftRasterizer final : public RenderBackEnd {
     std::vector<float> batch;                          // one row's visible pixels, structure of arrays
     std::vector<int> xs;
   };
+  // The material's flags the rasterizer looks at per triangle.
+  struct TriangleFlags {
+    bool blend = false, mask = false, double_sided = false;
+  };
   // Starts a frame: clears what the last one drew, transforms the vertices.
   void begin(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection);
   // Queues triangles [first, first + count) for finish().
@@ -70,15 +77,30 @@ class SoftRasterizer final : public RenderBackEnd {
   // Rasterizes the queued triangles and, when bgr is given, shades what is visible into it.
   void finish(cv::Mat* bgr, const ToonShading& shading);
   void raster_band(Band& band);
-  void raster_triangle(const float* x, const float* y, const float* z, int id, Band& band);
-  void draw_clipped(const Clip* in, int id, Band& band);
+  // Rasterizes one triangle (window coordinates), calling fragment(px, z, depth_row, ids_row, py) for
+  // each covered pixel; fragment returns whether it drew.
+  template <typename Fragment>
+  void raster_triangle(const float* x, const float* y, const float* z, bool cull_back, Band& band,
+                       Fragment& fragment);
+  template <typename Fragment>
+  void draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment& fragment);
+  template <typename Fragment>
+  void draw_triangle(int t, bool cull_back, Band& band, Fragment& fragment);
+  void blend_band(cv::Mat& bgr, const ToonShading& shading, Band& band);
   // soft_shading.cpp:
-  void set_texture(const Image& texture);
-  void sample(float u, float v, float lod_rho, float rgb[3]) const;
+  void set_textures(const std::vector<Image>& textures);
+  void set_texel_uvs(const std::vector<float>& uvs);
+  void sample(int texture, float u, float v, float lod_rho, float rgba[4]) const;
   void setup_planes(int triangle, Band& band) const;
+  // The material's colour and alpha at a pixel of triangle (planes set up): false when degenerate.
+  bool surface_rgba(int triangle, const Planes& p, float ndc_x, float ndc_y, float rgba[4]) const;
+  // A pixel of triangle shaded from scratch (the scalar path, blended triangles): false when degenerate.
+  bool shade_pixel(int triangle, const Planes& p, int x, int y, const ToonShading& shading, float rgba[4]) const;
+  // The lit colour of albedo by the material and shading mode (ramp values as toon_shaders.h).
+  void light(const BackEndMaterial& m, const ToonShading& shading, const float* albedo, float ndl, float lit,
+             float high, float spec, float rim, float rgb[3]) const;
   void shade_band(cv::Mat& bgr, const ToonShading& shading, Band& band) const;
-  template <typename Combine>
-  void shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, const Combine& combine, Band& band) const;
+  void shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Band& band) const;
 
   const BackEndMesh& mesh_;
   int width_, height_;
@@ -90,10 +112,16 @@ class SoftRasterizer final : public RenderBackEnd {
   std::vector<Clip> clip_;
   const float* positions_ = nullptr;  // 3 per vertex, from set_vertices()
   const float* normals_ = nullptr;
-  const float* uvs_ = nullptr;  // 2 per vertex, or null
+  const float* uvs_ = nullptr;  // texel_uvs_, or null without uvs
   const int* triangles_ = nullptr;
-  std::vector<int> triangle_piece_;  // for the probes
-  std::vector<Level> levels_;
+  std::vector<int> triangle_piece_;     // for the probes
+  std::vector<int> triangle_material_;  // per triangle, index in mesh_.materials
+  std::vector<TriangleFlags> material_flags_;
+  bool any_flags_ = false;              // some material masks, blends or is double-sided
+  std::vector<std::vector<Level>> textures_;  // mip chains, per mesh texture
+  std::vector<int> vertex_texture_;           // per vertex, its material's texture or -1
+  std::vector<float> texel_uvs_;              // uvs in texels of vertex_texture_'s level 0
+  std::vector<std::pair<float, int>> blended_;  // this frame's blended triangles (depth, id), far first
   int frame_ = 0;
 };
 

@@ -31,43 +31,64 @@ std::uint8_t to_unorm8(float c) { return static_cast<std::uint8_t>(std::clamp(c,
 
 }  // namespace
 
-void SoftRasterizer::set_texture(const Image& texture) {
-  levels_.clear();
-  if (texture.empty()) return;
-  Level level{texture.width, texture.height, texture.rgba};
-  levels_.push_back(level);
-  // Box-filtered chain down to 1x1 (what glGenerateMipmap gives for the even sizes of real textures).
-  while (levels_.back().width > 1 || levels_.back().height > 1) {
-    const Level& up = levels_.back();
-    Level down{std::max(1, up.width / 2), std::max(1, up.height / 2), {}};
-    down.rgba.resize(size_t(down.width) * down.height * 4);
-    for (int y = 0; y < down.height; ++y)
-      for (int x = 0; x < down.width; ++x) {
-        const int x0 = std::min(2 * x, up.width - 1), x1 = std::min(2 * x + 1, up.width - 1);
-        const int y0 = std::min(2 * y, up.height - 1), y1 = std::min(2 * y + 1, up.height - 1);
-        for (int c = 0; c < 4; ++c) {
-          const int sum =
-              up.rgba[(size_t(y0) * up.width + x0) * 4 + c] + up.rgba[(size_t(y0) * up.width + x1) * 4 + c] +
-              up.rgba[(size_t(y1) * up.width + x0) * 4 + c] + up.rgba[(size_t(y1) * up.width + x1) * 4 + c];
-          down.rgba[(size_t(y) * down.width + x) * 4 + c] = static_cast<std::uint8_t>((sum + 2) / 4);
+void SoftRasterizer::set_textures(const std::vector<Image>& textures) {
+  textures_.clear();
+  for (const Image& texture : textures) {
+    std::vector<Level>& levels = textures_.emplace_back();
+    if (texture.empty()) continue;
+    levels.push_back({texture.width, texture.height, texture.rgba});
+    // Box-filtered chain down to 1x1 (what glGenerateMipmap gives for the even sizes of real textures).
+    while (levels.back().width > 1 || levels.back().height > 1) {
+      const Level& up = levels.back();
+      Level down{std::max(1, up.width / 2), std::max(1, up.height / 2), {}};
+      down.rgba.resize(size_t(down.width) * down.height * 4);
+      for (int y = 0; y < down.height; ++y)
+        for (int x = 0; x < down.width; ++x) {
+          const int x0 = std::min(2 * x, up.width - 1), x1 = std::min(2 * x + 1, up.width - 1);
+          const int y0 = std::min(2 * y, up.height - 1), y1 = std::min(2 * y + 1, up.height - 1);
+          for (int c = 0; c < 4; ++c) {
+            const int sum = up.rgba[(size_t(y0) * up.width + x0) * 4 + c] +
+                            up.rgba[(size_t(y0) * up.width + x1) * 4 + c] +
+                            up.rgba[(size_t(y1) * up.width + x0) * 4 + c] +
+                            up.rgba[(size_t(y1) * up.width + x1) * 4 + c];
+            down.rgba[(size_t(y) * down.width + x) * 4 + c] = static_cast<std::uint8_t>((sum + 2) / 4);
+          }
         }
-      }
-    levels_.push_back(std::move(down));
+      levels.push_back(std::move(down));
+    }
   }
 }
 
-void SoftRasterizer::sample(float u, float v, float rho, float rgb[3]) const {
-  // LINEAR_MIPMAP_NEAREST: level round(log2(rho)) (level 0 when magnified), bilinear, REPEAT.
+void SoftRasterizer::set_texel_uvs(const std::vector<float>& uvs) {
+  // In texels of each vertex's texture: the shading pass measures the footprint (mip level) in texels
+  // whatever the material, four pixels at a time.
+  texel_uvs_.resize(uvs.size());
+  for (size_t v = 0; v < vertex_texture_.size(); ++v) {
+    const int t = vertex_texture_[v];
+    const bool has = t >= 0 && t < int(textures_.size()) && !textures_[size_t(t)].empty();
+    const float w = has ? float(textures_[size_t(t)][0].width) : 1.f;
+    const float h = has ? float(textures_[size_t(t)][0].height) : 1.f;
+    texel_uvs_[2 * v] = uvs[2 * v] * w;
+    texel_uvs_[2 * v + 1] = uvs[2 * v + 1] * h;
+  }
+  uvs_ = texel_uvs_.data();
+}
+
+void SoftRasterizer::sample(int texture, float u, float v, float rho, float rgba[4]) const {
+  // LINEAR_MIPMAP_NEAREST: level round(log2(rho)) (level 0 when magnified), bilinear, REPEAT; (u, v) and
+  // rho in texels of level 0.
+  const std::vector<Level>& levels = textures_[size_t(texture)];
   int level = 0;
   if (rho > 1.f) {
     // floor(log2(rho * sqrt 2)) from the float's exponent: exact, and no log2 per pixel.
     const float r = rho * 1.41421356f;
     std::uint32_t bits;
     std::memcpy(&bits, &r, sizeof bits);
-    level = std::min(static_cast<int>((bits >> 23) & 0xff) - 127, static_cast<int>(levels_.size()) - 1);
+    level = std::min(static_cast<int>((bits >> 23) & 0xff) - 127, static_cast<int>(levels.size()) - 1);
   }
-  const Level& l = levels_[size_t(level)];
-  const float x = u * l.width - 0.5f, y = v * l.height - 0.5f;
+  const Level& l = levels[size_t(level)];
+  const float x = u * (float(l.width) / float(levels[0].width)) - 0.5f,
+              y = v * (float(l.height) / float(levels[0].height)) - 0.5f;
   const float fx = std::floor(x), fy = std::floor(y);
   const float ax = x - fx, ay = y - fy;
   // Wrap: masks for power-of-two sizes (real textures), else a positive modulo.
@@ -98,13 +119,11 @@ void SoftRasterizer::sample(float u, float v, float rho, float rgb[3]) const {
   const __m128 bottom = _mm_add_ps(t01, _mm_mul_ps(wx, _mm_sub_ps(t11, t01)));
   const __m128 c =
       _mm_mul_ps(_mm_add_ps(top, _mm_mul_ps(wy, _mm_sub_ps(bottom, top))), _mm_set1_ps(1.f / 255.f));
-  alignas(16) float out[4];
-  _mm_store_ps(out, c);
-  rgb[0] = out[0], rgb[1] = out[1], rgb[2] = out[2];
+  _mm_storeu_ps(rgba, c);
 #else
-  for (int c = 0; c < 3; ++c) {
+  for (int c = 0; c < 4; ++c) {
     const float top = p00[c] + ax * (p10[c] - p00[c]), bottom = p01[c] + ax * (p11[c] - p01[c]);
-    rgb[c] = (top + ay * (bottom - top)) * (1.f / 255.f);
+    rgba[c] = (top + ay * (bottom - top)) * (1.f / 255.f);
   }
 #endif
 }
@@ -139,113 +158,143 @@ void SoftRasterizer::setup_planes(int triangle, Band& band) const {
   band.plane_frame[size_t(triangle)] = frame_;
 }
 
-void SoftRasterizer::shade_band(cv::Mat& bgr, const ToonShading& shading, Band& band) const {
-  const float lx = shading.light.x(), ly = shading.light.y(), lz = shading.light.z();
-  const float sx = 2.f / width_, sy = 2.f / height_;  // NDC per pixel
-  const bool textured = !levels_.empty() && uvs_ != nullptr;
-  const float tex_w = textured ? float(levels_[0].width) : 0.f,
-              tex_h = textured ? float(levels_[0].height) : 0.f;
-  const float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
+namespace {
 
-  // The band inputs of the toon shader (n.l, n.h, 1 - max(n.v, 0)) at the sums L (L / L[0] is the
-  // interpolated normal and to-eye vector), and their fwidth: the change to the next pixel in x (L + da)
-  // plus in y (L + db), with normalize() linearized (error second order in the per-pixel change).
-  struct Terms {
-    float ndl, spec, rim;
-    float fw_ndl, fw_spec, fw_rim;
-  };
-  auto terms = [&](const float* L, const float* da, const float* db) {
-    auto dot = [](const float* a, const float* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
-    auto inv_length = [&](const float* v) {
-      const float l2 = dot(v, v);
-      return l2 > 0 ? 1.f / std::sqrt(l2) : 0.f;
-    };
-    const float light[3] = {lx, ly, lz};
-    const float sign = L[0] > 0 ? 1.f : -1.f;  // the sums carry the sign of L[0]
-    const float in = sign * inv_length(L + 1), iv = sign * inv_length(L + 4);
-    const float n[3] = {L[1] * in, L[2] * in, L[3] * in}, v[3] = {L[4] * iv, L[5] * iv, L[6] * iv};
-    const float h0[3] = {lx + v[0], ly + v[1], lz + v[2]};
-    const float ih = inv_length(h0);
-    const float h[3] = {h0[0] * ih, h0[1] * ih, h0[2] * ih};
-    Terms t;
-    t.ndl = dot(n, light);
-    t.spec = dot(n, h);
-    const float ndv = dot(n, v);
-    t.rim = 1.f - std::max(ndv, 0.f);
-    t.fw_ndl = t.fw_spec = t.fw_rim = 0;
-    for (const float* d : {da, db}) {
-      // d(normalize(x)) = (dx - u (u . dx)) / |x| with u = normalize(x).
-      float dn[3], dv[3], dh[3];
-      const float pn = dot(n, d + 1) * in, pv = dot(v, d + 4) * iv;
-      for (int k = 0; k < 3; ++k) dn[k] = d[1 + k] * in - n[k] * pn, dv[k] = d[4 + k] * iv - v[k] * pv;
-      const float ph = dot(h, dv);
-      for (int k = 0; k < 3; ++k) dh[k] = (dv[k] - h[k] * ph) * ih;
-      t.fw_ndl += std::abs(dot(dn, light));
-      t.fw_spec += std::abs(dot(dn, h) + dot(n, dh));
-      if (ndv > 0) t.fw_rim += std::abs(dot(dn, v) + dot(n, dv));
-    }
-    return t;
-  };
+// The band inputs of the toon shader (n.l, n.h, 1 - max(n.v, 0)) at the sums L (L / L[0] is the
+// interpolated normal and to-eye vector), and their fwidth: the change to the next pixel in x (L + da)
+// plus in y (L + db), with normalize() linearized (error second order in the per-pixel change). flip:
+// a double-sided material seen from behind shades its back face with the normal reversed.
+struct Terms {
+  float ndl, spec, rim;
+  float fw_ndl, fw_spec, fw_rim;
+};
 
-  // The toon ramp of the fragment shader, from the band values and the albedo.
-  auto combine = [&](const float* albedo, float lit, float high, float spec, float rim, cv::Vec3b& out) {
-    std::uint8_t rgb[3];
-    for (int k = 0; k < 3; ++k) {
+Terms toon_terms(const float* L, const float* da, const float* db, const Eigen::Vector3f& light_dir, bool flip) {
+  auto dot = [](const float* a, const float* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto inv_length = [&](const float* v) {
+    const float l2 = dot(v, v);
+    return l2 > 0 ? 1.f / std::sqrt(l2) : 0.f;
+  };
+  const float lx = light_dir.x(), ly = light_dir.y(), lz = light_dir.z();
+  const float light[3] = {lx, ly, lz};
+  const float sign = L[0] > 0 ? 1.f : -1.f;  // the sums carry the sign of L[0]
+  float in = sign * inv_length(L + 1);
+  const float iv = sign * inv_length(L + 4);
+  if (flip && (L[1] * L[4] + L[2] * L[5] + L[3] * L[6]) < 0) in = -in;
+  const float n[3] = {L[1] * in, L[2] * in, L[3] * in}, v[3] = {L[4] * iv, L[5] * iv, L[6] * iv};
+  const float h0[3] = {lx + v[0], ly + v[1], lz + v[2]};
+  const float ih = inv_length(h0);
+  const float h[3] = {h0[0] * ih, h0[1] * ih, h0[2] * ih};
+  Terms t;
+  t.ndl = dot(n, light);
+  t.spec = dot(n, h);
+  const float ndv = dot(n, v);
+  t.rim = 1.f - std::max(ndv, 0.f);
+  t.fw_ndl = t.fw_spec = t.fw_rim = 0;
+  for (const float* d : {da, db}) {
+    // d(normalize(x)) = (dx - u (u . dx)) / |x| with u = normalize(x).
+    float dn[3], dv[3], dh[3];
+    const float pn = dot(n, d + 1) * in, pv = dot(v, d + 4) * iv;
+    for (int k = 0; k < 3; ++k) dn[k] = d[1 + k] * in - n[k] * pn, dv[k] = d[4 + k] * iv - v[k] * pv;
+    const float ph = dot(h, dv);
+    for (int k = 0; k < 3; ++k) dh[k] = (dv[k] - h[k] * ph) * ih;
+    t.fw_ndl += std::abs(dot(dn, light));
+    t.fw_spec += std::abs(dot(dn, h) + dot(n, dh));
+    if (ndv > 0) t.fw_rim += std::abs(dot(dn, v) + dot(n, dv));
+  }
+  return t;
+}
+
+}  // namespace
+
+bool SoftRasterizer::surface_rgba(int triangle, const Planes& p, float ndc_x, float ndc_y, float rgba[4]) const {
+  const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(triangle)])];
+  const float sx = 2.f / width_, sy = 2.f / height_;
+  const float l0 = p.k[0] + p.a[0] * ndc_x + p.b[0] * ndc_y;
+  const float lx = l0 + p.a[0] * sx, ly = l0 + p.b[0] * sy;
+  if (l0 == 0.f || lx == 0.f || ly == 0.f) return false;
+  for (int c = 0; c < 4; ++c) rgba[c] = m.base_color[c];
+  if (m.texture < 0 || !uvs_ || textures_[size_t(m.texture)].empty()) return true;
+  const float l7 = p.k[7] + p.a[7] * ndc_x + p.b[7] * ndc_y, l8 = p.k[8] + p.a[8] * ndc_x + p.b[8] * ndc_y;
+  const float i0 = 1.f / l0, ix = 1.f / lx, iy = 1.f / ly;
+  const float u = l7 * i0, v = l8 * i0;
+  const float dux = (l7 + p.a[7] * sx) * ix - u, dvx = (l8 + p.a[8] * sx) * ix - v;
+  const float duy = (l7 + p.b[7] * sy) * iy - u, dvy = (l8 + p.b[8] * sy) * iy - v;
+  float texel[4];
+  sample(m.texture, u, v, std::sqrt(std::max(dux * dux + dvx * dvx, duy * duy + dvy * dvy)), texel);
+  for (int c = 0; c < 4; ++c) rgba[c] *= texel[c];
+  return true;
+}
+
+void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* albedo, float ndl,
+                           float lit, float high, float spec, float rim, float rgb[3]) const {
+  static constexpr float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
+  for (int k = 0; k < 3; ++k) {
+    float col;
+    if (m.unlit) {
+      col = albedo[k];
+    } else if (shading.toon) {
+      // The toon ramp of the fragment shader.
       const float shadow = albedo[k] * shadow_tint[k];
-      float col = shadow + (albedo[k] - shadow) * lit;
+      col = shadow + (albedo[k] - shadow) * lit;
       const float bright = std::min(albedo[k] * 1.05f + 0.025f, 1.f);
       col += (bright - col) * (0.5f * high);
       col += 0.10f * spec * lit;
       col += (col * 0.85f + 0.15f - col) * (0.25f * rim * lit);
-      rgb[k] = to_unorm8(col);
+    } else {
+      col = albedo[k] * (shading.ambient + (1.f - shading.ambient) * std::max(ndl, 0.f));
     }
-    out = cv::Vec3b(rgb[2], rgb[1], rgb[0]);
-  };
+    rgb[k] = col + m.emissive[k];
+  }
+}
 
+bool SoftRasterizer::shade_pixel(int triangle, const Planes& p, int x, int y, const ToonShading& shading,
+                                 float rgba[4]) const {
+  const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(triangle)])];
+  const float sx = 2.f / width_, sy = 2.f / height_;  // NDC per pixel
+  const float ndc_x = (x + 0.5f) * sx - 1.f, ndc_y = (y + 0.5f) * sy - 1.f;
+  // At the pixel centre; one pixel right and one down for the derivatives.
+  float L[kAttributes], da[kAttributes], db[kAttributes];
+  for (int k = 0; k < kAttributes; ++k) {
+    L[k] = p.k[k] + p.a[k] * ndc_x + p.b[k] * ndc_y;
+    da[k] = p.a[k] * sx;
+    db[k] = p.b[k] * sy;
+  }
+  float albedo[4];
+  if (!surface_rgba(triangle, p, ndc_x, ndc_y, albedo)) return false;
+  if (m.texture < 0)
+    for (int k = 0; k < 3; ++k) albedo[k] *= shading.base_color[k];
+  const Terms f = toon_terms(L, da, db, shading.light, m.double_sided);
+  const float lit = ramp_band(f.ndl, f.fw_ndl, 0.02f), high = ramp_band(f.ndl, f.fw_ndl, 0.8f);
+  const float spec = ramp_band(f.spec, f.fw_spec, 0.985f), rim = ramp_band(f.rim, f.fw_rim, 0.88f);
+  light(m, shading, albedo, f.ndl, lit, high, spec, rim, rgba);
+  rgba[3] = albedo[3];
+  return true;
+}
+
+void SoftRasterizer::shade_band(cv::Mat& bgr, const ToonShading& shading, Band& band) const {
 #if defined(__SSE2__)
-  shade_rows_sse(bgr, shading, combine, band);
-  return;
-#endif
-
+  shade_rows_sse(bgr, shading, band);
+#else
   for (int y = band.min_y; y <= band.max_y; ++y) {
     const std::int32_t* ids = ids_.ptr<std::int32_t>(y);
     cv::Vec3b* out = bgr.ptr<cv::Vec3b>(y);
-    const float ndc_y = (y + 0.5f) * sy - 1.f;
     for (int x = band.min_x; x <= band.max_x; ++x) {
       const int id = ids[x];
       if (id == 0) continue;
       if (band.plane_frame[size_t(id - 1)] != frame_) setup_planes(id - 1, band);
-      const Planes& p = band.planes[size_t(id - 1)];
-      const float ndc_x = (x + 0.5f) * sx - 1.f;
-      // At the pixel centre; one pixel right and one down for the derivatives.
-      float L[kAttributes], da[kAttributes], db[kAttributes];
-      for (int m = 0; m < kAttributes; ++m) {
-        L[m] = p.k[m] + p.a[m] * ndc_x + p.b[m] * ndc_y;
-        da[m] = p.a[m] * sx;
-        db[m] = p.b[m] * sy;
-      }
-      if (L[0] == 0.f || L[0] + da[0] == 0.f || L[0] + db[0] == 0.f) continue;
-      const Terms f = terms(L, da, db);
-      float albedo[3] = {shading.base_color[0], shading.base_color[1], shading.base_color[2]};
-      if (textured) {
-        const float i0 = 1.f / L[0], ix = 1.f / (L[0] + da[0]), iy = 1.f / (L[0] + db[0]);
-        const float u = L[7] * i0, v = L[8] * i0;
-        const float dux = ((L[7] + da[7]) * ix - u) * tex_w, dvx = ((L[8] + da[8]) * ix - v) * tex_h;
-        const float duy = ((L[7] + db[7]) * iy - u) * tex_w, dvy = ((L[8] + db[8]) * iy - v) * tex_h;
-        const float rho = std::sqrt(std::max(dux * dux + dvx * dvx, duy * duy + dvy * dvy));
-        sample(u, v, rho, albedo);
-      }
-      const float lit = ramp_band(f.ndl, f.fw_ndl, 0.02f), high = ramp_band(f.ndl, f.fw_ndl, 0.8f);
-      const float spec = ramp_band(f.spec, f.fw_spec, 0.985f), rim = ramp_band(f.rim, f.fw_rim, 0.88f);
-      combine(albedo, lit, high, spec, rim, out[x]);
+      float rgba[4];
+      if (shade_pixel(id - 1, band.planes[size_t(id - 1)], x, y, shading, rgba))
+        out[x] = cv::Vec3b(to_unorm8(rgba[2]), to_unorm8(rgba[1]), to_unorm8(rgba[0]));
     }
   }
+#endif
 }
 
 #if defined(__SSE2__)
 namespace {
 
-// Four pixels at once (SSE2 is part of x86-64): the same arithmetic as terms() and ramp_band(), in
+// Four pixels at once (SSE2 is part of x86-64): the same arithmetic as toon_terms() and ramp_band(), in
 // the same order, so the results are the scalar path's (IEEE division and square root).
 struct V3 {
   __m128 x, y, z;
@@ -272,15 +321,11 @@ inline __m128 band_ps(__m128 x, __m128 fw, float edge) {
 
 }  // namespace
 
-template <typename Combine>
-void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, const Combine& combine,
-                                    Band& band) const {
+void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Band& band) const {
   const float sx = 2.f / width_, sy = 2.f / height_;
-  const bool textured = !levels_.empty() && uvs_ != nullptr;
-  const float tex_w = textured ? float(levels_[0].width) : 0.f,
-              tex_h = textured ? float(levels_[0].height) : 0.f;
+  const bool has_uvs = uvs_ != nullptr;
   const int capacity = width_ + 4;  // as finish() sized the batch
-  // Per row: the visible pixels' L, da, db (structure of arrays), then the kernel, then texture + ramp.
+  // Per row: the visible pixels' L, da, db (structure of arrays), then the kernel, then texture + light.
   float* in = band.batch.data();
   auto L = [&](int m) { return in + size_t(m) * capacity; };
   auto A = [&](int m) { return in + size_t(kAttributes + m) * capacity; };
@@ -288,10 +333,12 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, co
   float* out_lit = in + size_t(3 * kAttributes) * capacity;
   float *out_high = out_lit + capacity, *out_spec = out_high + capacity, *out_rim = out_spec + capacity;
   float *out_u = out_rim + capacity, *out_v = out_u + capacity, *out_rho = out_v + capacity;
+  float *out_ndl = out_rho + capacity, *flip = out_ndl + capacity;
   std::vector<int>& xs = band.xs;
-  const V3 light{_mm_set1_ps(shading.light.x()), _mm_set1_ps(shading.light.y()),
-                 _mm_set1_ps(shading.light.z())};
+  const V3 light_dir{_mm_set1_ps(shading.light.x()), _mm_set1_ps(shading.light.y()),
+                     _mm_set1_ps(shading.light.z())};
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f);
+  const __m128 sign_bit = _mm_castsi128_ps(_mm_set1_epi32(int(0x80000000u)));
 
   for (int y = band.min_y; y <= band.max_y; ++y) {
     const std::int32_t* ids = ids_.ptr<std::int32_t>(y);
@@ -309,12 +356,17 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, co
         A(m)[count] = p.a[m] * sx;
         B(m)[count] = p.b[m] * sy;
       }
+      flip[count] = any_flags_ && material_flags_[size_t(triangle_material_[size_t(id - 1)])].double_sided
+                        ? -1.f
+                        : 0.f;
       xs[size_t(count++)] = x;
     }
     if (count == 0) continue;
-    for (int i = count; i % 4 != 0; ++i)  // pad with the last pixel (results unused)
+    for (int i = count; i % 4 != 0; ++i) {  // pad with the last pixel (results unused)
       for (int m = 0; m < kAttributes; ++m)
         L(m)[i] = L(m)[count - 1], A(m)[i] = A(m)[count - 1], B(m)[i] = B(m)[count - 1];
+      flip[i] = flip[count - 1];
+    }
 
     for (int i = 0; i < count; i += 4) {
       __m128 l[kAttributes], a[kAttributes], b[kAttributes];
@@ -323,12 +375,16 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, co
       const __m128 positive = _mm_cmpgt_ps(l[0], zero);
       const __m128 sign = _mm_or_ps(_mm_and_ps(positive, one), _mm_andnot_ps(positive, _mm_set1_ps(-1.f)));
       const V3 N{l[1], l[2], l[3]}, Vv{l[4], l[5], l[6]};
-      const __m128 inn = _mm_mul_ps(sign, inv_length(N)), iv = _mm_mul_ps(sign, inv_length(Vv));
+      __m128 inn = _mm_mul_ps(sign, inv_length(N));
+      const __m128 iv = _mm_mul_ps(sign, inv_length(Vv));
+      // Double-sided and seen from behind: the normal reversed (as the scalar path).
+      const __m128 back = _mm_and_ps(_mm_cmplt_ps(_mm_loadu_ps(flip + i), zero), _mm_cmplt_ps(dot(N, Vv), zero));
+      inn = _mm_xor_ps(inn, _mm_and_ps(back, sign_bit));
       const V3 n = scale(N, inn), v = scale(Vv, iv);
-      const V3 h0{_mm_add_ps(light.x, v.x), _mm_add_ps(light.y, v.y), _mm_add_ps(light.z, v.z)};
+      const V3 h0{_mm_add_ps(light_dir.x, v.x), _mm_add_ps(light_dir.y, v.y), _mm_add_ps(light_dir.z, v.z)};
       const __m128 ih = inv_length(h0);
       const V3 h = scale(h0, ih);
-      const __m128 ndl = dot(n, light), spec_in = dot(n, h), ndv = dot(n, v);
+      const __m128 ndl = dot(n, light_dir), spec_in = dot(n, h), ndv = dot(n, v);
       const __m128 rim_in = _mm_sub_ps(one, _mm_max_ps(ndv, zero));
       const __m128 front = _mm_cmpgt_ps(ndv, zero);
       __m128 fw_ndl = zero, fw_spec = zero, fw_rim = zero;
@@ -345,23 +401,23 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, co
         const V3 dh{_mm_mul_ps(_mm_sub_ps(dv.x, _mm_mul_ps(h.x, ph)), ih),
                     _mm_mul_ps(_mm_sub_ps(dv.y, _mm_mul_ps(h.y, ph)), ih),
                     _mm_mul_ps(_mm_sub_ps(dv.z, _mm_mul_ps(h.z, ph)), ih)};
-        fw_ndl = _mm_add_ps(fw_ndl, abs_ps(dot(dn, light)));
+        fw_ndl = _mm_add_ps(fw_ndl, abs_ps(dot(dn, light_dir)));
         fw_spec = _mm_add_ps(fw_spec, abs_ps(_mm_add_ps(dot(dn, h), dot(n, dh))));
         fw_rim = _mm_add_ps(fw_rim, _mm_and_ps(front, abs_ps(_mm_add_ps(dot(dn, v), dot(n, dv)))));
       }
+      _mm_storeu_ps(out_ndl + i, ndl);
       _mm_storeu_ps(out_lit + i, band_ps(ndl, fw_ndl, 0.02f));
       _mm_storeu_ps(out_high + i, band_ps(ndl, fw_ndl, 0.8f));
       _mm_storeu_ps(out_spec + i, band_ps(spec_in, fw_spec, 0.985f));
       _mm_storeu_ps(out_rim + i, band_ps(rim_in, fw_rim, 0.88f));
-      if (textured) {
+      if (has_uvs) {  // uv in texels: the footprint rho is in texels too
         const __m128 i0 = _mm_div_ps(one, l[0]), ix = _mm_div_ps(one, _mm_add_ps(l[0], a[0]));
         const __m128 iy = _mm_div_ps(one, _mm_add_ps(l[0], b[0]));
         const __m128 u = _mm_mul_ps(l[7], i0), vv = _mm_mul_ps(l[8], i0);
-        const __m128 tw = _mm_set1_ps(tex_w), th = _mm_set1_ps(tex_h);
-        const __m128 dux = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[7], a[7]), ix), u), tw);
-        const __m128 dvx = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[8], a[8]), ix), vv), th);
-        const __m128 duy = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[7], b[7]), iy), u), tw);
-        const __m128 dvy = _mm_mul_ps(_mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[8], b[8]), iy), vv), th);
+        const __m128 dux = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[7], a[7]), ix), u);
+        const __m128 dvx = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[8], a[8]), ix), vv);
+        const __m128 duy = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[7], b[7]), iy), u);
+        const __m128 dvy = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[8], b[8]), iy), vv);
         const __m128 rx = _mm_add_ps(_mm_mul_ps(dux, dux), _mm_mul_ps(dvx, dvx));
         const __m128 ry = _mm_add_ps(_mm_mul_ps(duy, duy), _mm_mul_ps(dvy, dvy));
         _mm_storeu_ps(out_u + i, u);
@@ -373,9 +429,19 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, co
     for (int i = 0; i < count; ++i) {
       const float l0 = L(0)[i];
       if (l0 == 0.f || l0 + A(0)[i] == 0.f || l0 + B(0)[i] == 0.f) continue;  // as the scalar path
-      float albedo[3] = {shading.base_color[0], shading.base_color[1], shading.base_color[2]};
-      if (textured) sample(out_u[i], out_v[i], out_rho[i], albedo);
-      combine(albedo, out_lit[i], out_high[i], out_spec[i], out_rim[i], out[xs[size_t(i)]]);
+      const int x = xs[size_t(i)];
+      const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(ids[x] - 1)])];
+      float albedo[4] = {m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3]};
+      if (m.texture >= 0 && has_uvs && !textures_[size_t(m.texture)].empty()) {
+        float texel[4];
+        sample(m.texture, out_u[i], out_v[i], out_rho[i], texel);
+        for (int c = 0; c < 3; ++c) albedo[c] *= texel[c];
+      } else if (m.texture < 0) {
+        for (int c = 0; c < 3; ++c) albedo[c] *= shading.base_color[c];
+      }
+      float rgb[3];
+      light(m, shading, albedo, out_ndl[i], out_lit[i], out_high[i], out_spec[i], out_rim[i], rgb);
+      out[x] = cv::Vec3b(to_unorm8(rgb[2]), to_unorm8(rgb[1]), to_unorm8(rgb[0]));
     }
   }
 }

@@ -24,7 +24,10 @@ void main() {
 )";
 
 // Toon ramp: two tones (lit, cool shadow) with a soft highlight band, a small specular spot and a
-// faint rim; band edges are anti-aliased with fwidth so they stay clean at any size.
+// faint rim; band edges are anti-aliased with fwidth so they stay clean at any size. Or, with toon 0,
+// plain diffuse. The material: base_factor times the texture (or base_color without one), alpha tested
+// against cutoff when masked, unlit, emissive; a double-sided surface seen from behind has its normal
+// reversed.
 inline constexpr const char* kToonFragment = R"(#version 330 core
 in vec3 v_normal;
 in vec3 v_view;
@@ -32,6 +35,14 @@ in vec2 v_uv;
 uniform sampler2D diffuse;
 uniform int textured;
 uniform vec3 base_color;
+uniform vec4 base_factor;
+uniform vec3 emissive;
+uniform int unlit;
+uniform int toon;
+uniform float ambient;
+uniform int masked;
+uniform float cutoff;
+uniform int double_sided;
 uniform vec3 light;
 out vec4 color;
 float band(float x, float edge) {
@@ -39,20 +50,29 @@ float band(float x, float edge) {
   return smoothstep(edge - w, edge + w, x);
 }
 void main() {
-  vec3 albedo = textured == 1 ? texture(diffuse, v_uv).rgb : base_color;
+  vec4 albedo = base_factor * (textured == 1 ? texture(diffuse, v_uv) : vec4(base_color, 1.0));
+  if (masked == 1 && albedo.a < cutoff) discard;
   vec3 n = normalize(v_normal);
   vec3 v = normalize(-v_view);
+  if (double_sided == 1 && dot(v_normal, -v_view) < 0.0) n = -n;
   float ndl = dot(n, light);
-  float lit = band(ndl, 0.02);
-  float high = band(ndl, 0.8);
-  vec3 shadow = albedo * vec3(0.80, 0.66, 0.68);  // warm shadow: skin stays skin
-  vec3 c = mix(shadow, albedo, lit);
-  c = mix(c, min(albedo * 1.05 + 0.025, vec3(1.0)), 0.5 * high);
-  float spec = band(dot(n, normalize(light + v)), 0.985);
-  c += vec3(0.10) * spec * lit;
-  float rim = band(1.0 - max(dot(n, v), 0.0), 0.88);
-  c = mix(c, c * 0.85 + vec3(0.15), 0.25 * rim * lit);
-  color = vec4(c, 1.0);
+  vec3 c;
+  if (unlit == 1) {
+    c = albedo.rgb;
+  } else if (toon == 1) {
+    float lit = band(ndl, 0.02);
+    float high = band(ndl, 0.8);
+    vec3 shadow = albedo.rgb * vec3(0.80, 0.66, 0.68);  // warm shadow: skin stays skin
+    c = mix(shadow, albedo.rgb, lit);
+    c = mix(c, min(albedo.rgb * 1.05 + 0.025, vec3(1.0)), 0.5 * high);
+    float spec = band(dot(n, normalize(light + v)), 0.985);
+    c += vec3(0.10) * spec * lit;
+    float rim = band(1.0 - max(dot(n, v), 0.0), 0.88);
+    c = mix(c, c * 0.85 + vec3(0.15), 0.25 * rim * lit);
+  } else {
+    c = albedo.rgb * (ambient + (1.0 - ambient) * max(ndl, 0.0));
+  }
+  color = vec4(c + emissive, albedo.a);
 }
 )";
 
