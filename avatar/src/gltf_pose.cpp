@@ -45,6 +45,7 @@ GltfPoser::GltfPoser(const GltfScene& scene, double neck_share) : scene_(scene),
   worlds_.resize(scene.nodes.size());
   for (std::size_t i = 0; i < scene.nodes.size(); ++i) worlds_[i] = scene.nodes[i].world;
   positions_.resize(scene.primitives.size());
+  normals_.resize(scene.primitives.size());
   for (const GltfSkin& skin : scene.skins) joints_.emplace_back(skin.joints.size());
   neck_carries_head_ =
       scene.bones.neck >= 0 && scene.bones.head >= 0 && is_below(scene, scene.bones.head, scene.bones.neck);
@@ -72,29 +73,47 @@ void GltfPoser::pose(const std::vector<Eigen::VectorXd>& mesh_weights, const Eig
   for (std::size_t k = 0; k < scene_.primitives.size(); ++k) {
     const GltfPrimitive& p = scene_.primitives[k];
     Points& out = positions_[k];
+    Points& normals = normals_[k];
     out = p.positions;  // the same size every frame: no allocation
+    const bool has_normals = p.normals.rows() == p.positions.rows();
+    if (has_normals) normals = p.normals;
     if (p.mesh >= 0 && std::size_t(p.mesh) < mesh_weights.size()) {
       const Eigen::VectorXd& w = mesh_weights[std::size_t(p.mesh)];
-      for (std::size_t t = 0; t < p.targets.size() && Eigen::Index(t) < w.size(); ++t)
-        if (w[Eigen::Index(t)] != 0.0) out += w[Eigen::Index(t)] * p.targets[t].positions;
+      for (std::size_t t = 0; t < p.targets.size() && Eigen::Index(t) < w.size(); ++t) {
+        const double wt = w[Eigen::Index(t)];
+        if (wt == 0.0) continue;
+        out += wt * p.targets[t].positions;
+        if (has_normals && p.targets[t].normals.rows() == normals.rows())
+          normals += wt * p.targets[t].normals;
+      }
     }
     const GltfNode& node = scene_.nodes[std::size_t(p.node)];
     const Eigen::Matrix4d& own = worlds_[std::size_t(p.node)];
+    const Eigen::Matrix3d own_normal = own.topLeftCorner<3, 3>().inverse().transpose();
     const bool skinned = node.skin >= 0 && p.joints.rows() > 0;
     for (Eigen::Index v = 0; v < out.rows(); ++v) {
-      const Eigen::Vector4d x(out(v, 0), out(v, 1), out(v, 2), 1.0);
-      Eigen::Vector4d y = Eigen::Vector4d::Zero();
+      // The vertex's blended joint matrix (weights should sum to 1; sums off 1 are renormalised); a vertex
+      // without any follows its node.
+      Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
       double total = 0.0;
       for (int c = 0; skinned && c < 4; ++c) {
         const double w = p.weights(v, c);
         if (w <= 0.0) continue;
-        y += w * (joints_[std::size_t(node.skin)][std::size_t(p.joints(v, c))] * x);
+        m += w * joints_[std::size_t(node.skin)][std::size_t(p.joints(v, c))];
         total += w;
       }
-      // Weights should sum to 1; a vertex without any follows its node, and sums off 1 are renormalised.
-      const Eigen::Vector4d z = total > 0.0 ? Eigen::Vector4d(y / total) : Eigen::Vector4d(own * x);
-      out.row(v) = z.head<3>().transpose();
+      const Eigen::Vector4d x(out(v, 0), out(v, 1), out(v, 2), 1.0);
+      if (total > 0.0) {
+        m /= total;
+        out.row(v) = (m * x).head<3>().transpose();
+        // Normals by the linear part, as three.js skins them (joints rarely scale unevenly).
+        if (has_normals) normals.row(v) = (m.topLeftCorner<3, 3>() * normals.row(v).transpose()).normalized();
+      } else {
+        out.row(v) = (own * x).head<3>().transpose();
+        if (has_normals) normals.row(v) = (own_normal * normals.row(v).transpose()).normalized();
+      }
     }
+    if (!has_normals) normals = vertex_normals(out, p.triangles);
   }
 }
 

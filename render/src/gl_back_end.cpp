@@ -188,7 +188,8 @@ void GlBackEnd::draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& p
   std::vector<std::pair<float, int>> blended;  // (view depth, piece)
   for (const TriangleRun& run : runs) {
     int k = int(std::upper_bound(mesh_.piece_first.begin(), mesh_.piece_first.end(), run.first) -
-                mesh_.piece_first.begin()) - 1;
+                mesh_.piece_first.begin()) -
+            1;
     for (; k < mesh_.piece_count() && mesh_.piece_first[size_t(k)] < run.first + run.count; ++k) {
       const int first = std::max(run.first, mesh_.piece_first[size_t(k)]);
       const int last = std::min(run.first + run.count, mesh_.piece_first[size_t(k) + 1]);
@@ -208,7 +209,8 @@ void GlBackEnd::draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& p
     glDepthMask(GL_FALSE);
     for (const auto& [depth, k] : blended) {
       use_material(mesh_.material_of_piece(k), shading);
-      draw_range(mesh_.piece_first[size_t(k)], mesh_.piece_first[size_t(k) + 1] - mesh_.piece_first[size_t(k)]);
+      draw_range(mesh_.piece_first[size_t(k)],
+                 mesh_.piece_first[size_t(k) + 1] - mesh_.piece_first[size_t(k)]);
     }
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
@@ -219,7 +221,8 @@ void GlBackEnd::draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& p
 float GlBackEnd::piece_depth(int piece, const Eigen::Matrix4f& model_view) const {
   // View z of the piece's first vertex as a cheap proxy (pieces are small cards: hair, lashes).
   const int v = mesh_.triangles(mesh_.piece_first[size_t(piece)], 0);
-  const Eigen::Vector4f p(positions_[3 * size_t(v)], positions_[3 * size_t(v) + 1], positions_[3 * size_t(v) + 2], 1.f);
+  const Eigen::Vector4f p(positions_[3 * size_t(v)], positions_[3 * size_t(v) + 1],
+                          positions_[3 * size_t(v) + 2], 1.f);
   return (model_view * p).z();
 }
 

@@ -46,7 +46,7 @@ class GlBackEnd final : public RenderBackEnd {
   std::vector<unsigned> textures_;  // per mesh texture (0 for an empty one)
   unsigned toon_program_ = 0, id_program_ = 0;
   unsigned fbo_ = 0, color_rb_ = 0, depth_rb_ = 0;
-  cv::Mat depth_;  // read back inside the box asked for
+  cv::Mat depth_;                     // read back inside the box asked for
   const float* positions_ = nullptr;  // the last set_vertices() (for sorting blended pieces)
 };
 

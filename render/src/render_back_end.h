@@ -30,18 +30,21 @@ struct BackEndMaterial {
 /// \brief The mesh as a back end draws it, fixed for the back end's life.
 struct BackEndMesh {
   int vertex_count = 0;
-  Triangles triangles;           ///< counter-clockwise from outside, sorted by piece
-  std::vector<int> piece_first;  ///< piece k is triangles [piece_first[k], piece_first[k + 1])
-  std::vector<float> uvs;        ///< 2 per vertex with t flipped (image rows top-down), or empty
-  std::vector<Image> textures;   ///< RGBA; used only with uvs
+  Triangles triangles;                     ///< counter-clockwise from outside, sorted by piece
+  std::vector<int> piece_first;            ///< piece k is triangles [piece_first[k], piece_first[k + 1])
+  std::vector<float> uvs;                  ///< 2 per vertex with t flipped (image rows top-down), or empty
+  std::vector<Image> textures;             ///< RGBA; used only with uvs
   std::vector<BackEndMaterial> materials;  ///< at least one
   std::vector<int> piece_material;         ///< per piece, index in materials (empty: all material 0)
   int piece_count() const { return piece_first.empty() ? 0 : static_cast<int>(piece_first.size()) - 1; }
-  int material_of_piece(int piece) const { return piece_material.empty() ? 0 : piece_material[size_t(piece)]; }
+  int material_of_piece(int piece) const {
+    return piece_material.empty() ? 0 : piece_material[size_t(piece)];
+  }
   bool textured() const {
     if (uvs.empty()) return false;
     for (const BackEndMaterial& m : materials)
-      if (m.texture >= 0 && m.texture < int(textures.size()) && !textures[size_t(m.texture)].empty()) return true;
+      if (m.texture >= 0 && m.texture < int(textures.size()) && !textures[size_t(m.texture)].empty())
+        return true;
     return false;
   }
 };

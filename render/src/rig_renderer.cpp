@@ -5,11 +5,9 @@
 #include <render/overlay.h>
 #include <render/rig_renderer.h>
 
-#include "depth_edges.h"
-#include "gl_back_end.h"
+#include "frame_steps.h"
 #include "hidden_parts.h"
 #include "render_back_end.h"
-#include "soft_rasterizer.h"
 
 #include <Eigen/Geometry>
 
@@ -27,29 +25,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-Eigen::Matrix4f perspective(double fov_y_deg, double aspect, double near, double far) {
-  const double f = 1.0 / std::tan(fov_y_deg * M_PI / 360.0);
-  Eigen::Matrix4f m = Eigen::Matrix4f::Zero();
-  m(0, 0) = static_cast<float>(f / aspect);
-  m(1, 1) = static_cast<float>(f);
-  m(2, 2) = static_cast<float>((far + near) / (near - far));
-  m(2, 3) = static_cast<float>(2 * far * near / (near - far));
-  m(3, 2) = -1.f;
-  return m;
-}
-
-void check_options(const RenderOptions& options) {
-  if (options.width <= 0 || options.height <= 0 || options.width > 8192 || options.height > 8192)
-    throw std::invalid_argument("render size " + std::to_string(options.width) + "x" +
-                                std::to_string(options.height) + " is out of range (1..8192)");
-  if (!(options.field_of_view_deg > 1 && options.field_of_view_deg < 170))
-    throw std::invalid_argument("field of view must be in (1, 170) degrees");
-  if (!(options.margin > 0.1)) throw std::invalid_argument("framing margin must be > 0.1");
-  if (options.cpu_threads < 1 || options.cpu_threads > 64)
-    throw std::invalid_argument("cpu_threads must be in 1..64, got " + std::to_string(options.cpu_threads));
-  if (!(options.light.norm() > 0)) throw std::invalid_argument("light direction must be non-zero");
 }
 
 }  // namespace
@@ -71,7 +46,7 @@ Eigen::Matrix3d rotation_matrix(const RenderPose& pose) {
 
 RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const RenderOptions& options)
     : options_(options), rig_name_(rig.name), blender_(rig) {
-  check_options(options);
+  check_render_options(options);
 
   // Pieces: triangles sorted so that each is one range; the blender sums normals in that order too.
   mesh_ = std::make_unique<BackEndMesh>();
@@ -108,10 +83,7 @@ RigRenderer::RigRenderer(GlContext& context, const BlendshapeRig& rig, const Ren
   near_ = static_cast<float>(std::max(camera_distance_ - 3 * radius, 0.02 * camera_distance_));
   far_ = static_cast<float>(camera_distance_ + 3 * radius);
 
-  if (options_.backend == RenderBackend::cpu)
-    backend_ = std::make_unique<SoftRasterizer>(mesh, options_.width, options_.height, options_.cpu_threads);
-  else
-    backend_ = std::make_unique<GlBackEnd>(context, mesh, options_.width, options_.height);
+  backend_ = make_back_end(context, mesh, options_);
   learn_hidden_parts();
 }
 
@@ -156,23 +128,6 @@ void RigRenderer::learn_hidden_parts() {
   dirty_ = true;  // the probes left their blends in the back end
 }
 
-cv::Rect RigRenderer::screen_box(const Eigen::Matrix4f& clip_from_model, int pad) const {
-  // The posed rig's box corners in pixels (current positions: expressions may leave the neutral's box).
-  const int w = options_.width, h = options_.height;
-  float x0 = float(w), y0 = float(h), x1 = 0, y1 = 0;
-  for (int corner = 0; corner < 8; ++corner) {
-    Eigen::Vector4f p(corner & 1 ? box_max_.x() : box_min_.x(), corner & 2 ? box_max_.y() : box_min_.y(),
-                      corner & 4 ? box_max_.z() : box_min_.z(), 1.f);
-    Eigen::Vector4f c = clip_from_model * p;
-    if (c.w() <= 1e-6f) return {0, 0, w, h};  // behind the camera: no bound, ink everything
-    const float x = (c.x() / c.w() * 0.5f + 0.5f) * w, y = (c.y() / c.w() * 0.5f + 0.5f) * h;
-    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-  }
-  cv::Rect box(int(std::floor(x0)) - pad, int(std::floor(y0)) - pad, int(std::ceil(x1 - x0)) + 2 * pad + 1,
-               int(std::ceil(y1 - y0)) + 2 * pad + 1);
-  return box & cv::Rect(0, 0, w, h);
-}
-
 Eigen::Matrix4f RigRenderer::model_view_matrix(const RenderPose& pose) const {
   // Pivot at the head's centre, pose rotation, then translation in head heights; the camera sits on
   // +z looking at the origin.
@@ -186,10 +141,8 @@ Eigen::Matrix4f RigRenderer::model_view_matrix(const RenderPose& pose) const {
 
 Eigen::Matrix4f RigRenderer::projection_matrix() const {
   // Flip y so that GL's bottom-up rows read back top-down into the cv::Mat (winding flips with it).
-  Eigen::Matrix4f projection =
-      perspective(options_.field_of_view_deg, double(options_.width) / options_.height, near_, far_);
-  projection.row(1) *= -1.f;
-  return projection;
+  return flipped_perspective(options_.field_of_view_deg, double(options_.width) / options_.height, near_,
+                             far_);
 }
 
 cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& pose) {
@@ -226,16 +179,9 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& po
   // Read back, then ink the depth jumps inside the head's box.
   start = Clock::now();
   cv::Mat image = backend_->read_color();
-  const float radius = options_.outline_px * options_.height / 300.f;
-  const cv::Rect box = screen_box(projection * mv, int(std::ceil(radius)) + 2);
-  if (options_.outline && radius > 0 && box.area() > 0) {
-    DepthEdgeParams params;
-    params.near = near_;
-    params.far = far_;
-    params.threshold = 0.03f * head_height_;
-    params.radius_px = radius;
-    ink_depth_edges(image, backend_->read_depth(box), box, params);
-  }
+  if (options_.outline)
+    ink_outline(image, *backend_, options_, projection * mv, box_min_, box_max_, near_, far_,
+                0.03f * head_height_);
   timings_.readback_ms = ms_since(start);
   return image;
 }

@@ -207,7 +207,8 @@ void SoftRasterizer::blend_band(cv::Mat& bgr, const ToonShading& shading, Band& 
     cv::Vec3b& out = bgr.at<cv::Vec3b>(py, px);
     const float a = std::clamp(rgba[3], 0.f, 1.f);
     for (int c = 0; c < 3; ++c)
-      out[2 - c] = static_cast<std::uint8_t>(std::clamp(rgba[c] * a * 255.f + out[2 - c] * (1.f - a) + 0.5f, 0.f, 255.f));
+      out[2 - c] = static_cast<std::uint8_t>(
+          std::clamp(rgba[c] * a * 255.f + out[2 - c] * (1.f - a) + 0.5f, 0.f, 255.f));
     return true;
   };
   for (const auto& [depth, t] : blended_) {

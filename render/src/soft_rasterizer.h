@@ -95,7 +95,8 @@ class SoftRasterizer final : public RenderBackEnd {
   // The material's colour and alpha at a pixel of triangle (planes set up): false when degenerate.
   bool surface_rgba(int triangle, const Planes& p, float ndc_x, float ndc_y, float rgba[4]) const;
   // A pixel of triangle shaded from scratch (the scalar path, blended triangles): false when degenerate.
-  bool shade_pixel(int triangle, const Planes& p, int x, int y, const ToonShading& shading, float rgba[4]) const;
+  bool shade_pixel(int triangle, const Planes& p, int x, int y, const ToonShading& shading,
+                   float rgba[4]) const;
   // The lit colour of albedo by the material and shading mode (ramp values as toon_shaders.h).
   void light(const BackEndMaterial& m, const ToonShading& shading, const float* albedo, float ndl, float lit,
              float high, float spec, float rim, float rgb[3]) const;
@@ -117,10 +118,10 @@ class SoftRasterizer final : public RenderBackEnd {
   std::vector<int> triangle_piece_;     // for the probes
   std::vector<int> triangle_material_;  // per triangle, index in mesh_.materials
   std::vector<TriangleFlags> material_flags_;
-  bool any_flags_ = false;              // some material masks, blends or is double-sided
-  std::vector<std::vector<Level>> textures_;  // mip chains, per mesh texture
-  std::vector<int> vertex_texture_;           // per vertex, its material's texture or -1
-  std::vector<float> texel_uvs_;              // uvs in texels of vertex_texture_'s level 0
+  bool any_flags_ = false;                      // some material masks, blends or is double-sided
+  std::vector<std::vector<Level>> textures_;    // mip chains, per mesh texture
+  std::vector<int> vertex_texture_;             // per vertex, its material's texture or -1
+  std::vector<float> texel_uvs_;                // uvs in texels of vertex_texture_'s level 0
   std::vector<std::pair<float, int>> blended_;  // this frame's blended triangles (depth, id), far first
   int frame_ = 0;
 };

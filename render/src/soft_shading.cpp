@@ -169,7 +169,8 @@ struct Terms {
   float fw_ndl, fw_spec, fw_rim;
 };
 
-Terms toon_terms(const float* L, const float* da, const float* db, const Eigen::Vector3f& light_dir, bool flip) {
+Terms toon_terms(const float* L, const float* da, const float* db, const Eigen::Vector3f& light_dir,
+                 bool flip) {
   auto dot = [](const float* a, const float* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   auto inv_length = [&](const float* v) {
     const float l2 = dot(v, v);
@@ -207,7 +208,8 @@ Terms toon_terms(const float* L, const float* da, const float* db, const Eigen::
 
 }  // namespace
 
-bool SoftRasterizer::surface_rgba(int triangle, const Planes& p, float ndc_x, float ndc_y, float rgba[4]) const {
+bool SoftRasterizer::surface_rgba(int triangle, const Planes& p, float ndc_x, float ndc_y,
+                                  float rgba[4]) const {
   const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(triangle)])];
   const float sx = 2.f / width_, sy = 2.f / height_;
   const float l0 = p.k[0] + p.a[0] * ndc_x + p.b[0] * ndc_y;
@@ -226,8 +228,8 @@ bool SoftRasterizer::surface_rgba(int triangle, const Planes& p, float ndc_x, fl
   return true;
 }
 
-void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* albedo, float ndl,
-                           float lit, float high, float spec, float rim, float rgb[3]) const {
+void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* albedo,
+                           float ndl, float lit, float high, float spec, float rim, float rgb[3]) const {
   static constexpr float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
   for (int k = 0; k < 3; ++k) {
     float col;
@@ -356,9 +358,8 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Ba
         A(m)[count] = p.a[m] * sx;
         B(m)[count] = p.b[m] * sy;
       }
-      flip[count] = any_flags_ && material_flags_[size_t(triangle_material_[size_t(id - 1)])].double_sided
-                        ? -1.f
-                        : 0.f;
+      flip[count] =
+          any_flags_ && material_flags_[size_t(triangle_material_[size_t(id - 1)])].double_sided ? -1.f : 0.f;
       xs[size_t(count++)] = x;
     }
     if (count == 0) continue;
@@ -378,7 +379,8 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Ba
       __m128 inn = _mm_mul_ps(sign, inv_length(N));
       const __m128 iv = _mm_mul_ps(sign, inv_length(Vv));
       // Double-sided and seen from behind: the normal reversed (as the scalar path).
-      const __m128 back = _mm_and_ps(_mm_cmplt_ps(_mm_loadu_ps(flip + i), zero), _mm_cmplt_ps(dot(N, Vv), zero));
+      const __m128 back =
+          _mm_and_ps(_mm_cmplt_ps(_mm_loadu_ps(flip + i), zero), _mm_cmplt_ps(dot(N, Vv), zero));
       inn = _mm_xor_ps(inn, _mm_and_ps(back, sign_bit));
       const V3 n = scale(N, inn), v = scale(Vv, iv);
       const V3 h0{_mm_add_ps(light_dir.x, v.x), _mm_add_ps(light_dir.y, v.y), _mm_add_ps(light_dir.z, v.z)};

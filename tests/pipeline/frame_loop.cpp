@@ -190,7 +190,7 @@ TEST(FrameLoop, RendersOnlyWhenASinkWantsThePicture) {
   const Avatar avatar = cartoon_avatar();
   ViewOptions options;
   options.size = {160, 120};
-  AvatarView view(avatar.rig, options);
+  AvatarView view(avatar, options);
   FrameLoop blind("test", nullptr, avatar, &view);
   KeepingSink& data_only = blind.add_sink(std::make_unique<KeepingSink>("data", false));
   RampFeed feed(3);
@@ -211,7 +211,7 @@ TEST(FrameLoop, AVirtualCameraThatVanishesStopsAloneAndTheRecordingKeepsEveryFra
   const Avatar avatar = cartoon_avatar();
   ViewOptions view_options;
   view_options.size = {160, 120};
-  AvatarView view(avatar.rig, view_options);
+  AvatarView view(avatar, view_options);
   FakeCamera loopback;
   loopback.card = "toonface";
   loopback.driver = "v4l2 loopback";

@@ -78,12 +78,35 @@ TEST(AvatarInfoCommand, PreviewShowsTheJawOpenAndTheHeadTurned) {
   EXPECT_LT(cv::mean(panel(0))[0], 200.0);
 }
 
-TEST(AvatarInfoCommand, PlayingAGltfAvatarSaysItIsNotSupportedYetAndPointsToThePreview) {
+TEST(AvatarInfoCommand, ReplayPlaysAGltfAvatarOneFramePerInputFrame) {
+  // A VRM with a skin and two VRM expressions, puppeteered by a recorded clip into an mp4.
   const std::string vrm = toonface::test::source_file("tests/fuzz/corpus/glb/vrm1_skinned.vrm");
-  const auto r = run_toonface("replay " + toonface::test::source_file("recordings/synthetic_human.mp4") +
-                                  " --headless --avatar " + vrm,
+  const std::string clip = toonface::test::source_file("recordings/synthetic_human.mp4");
+  const std::string out = (fs::temp_directory_path() / "replay_vrm_seed.mp4").string();
+  const std::string report = (fs::temp_directory_path() / "replay_vrm_seed.json").string();
+  const auto r = run_toonface("replay " + clip + " --headless --avatar " + vrm + " --framing full --record " +
+                                  out + " --report " + report,
                               "EGL_PLATFORM=surfaceless");
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("cannot be played yet"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("avatar-info"), std::string::npos) << r.output;
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["avatar"], "vrm1_skinned.vrm");
+  EXPECT_GT(j["frames"].get<int>(), 0);
+  EXPECT_EQ(j["frames_recorded"], j["frames"]);
+  const auto probe = toonface::test::run_shell(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 " +
+      out);
+  ASSERT_EQ(probe.code, 0) << probe.output;
+  EXPECT_EQ(std::stoi(probe.output), j["frames"].get<int>());
+}
+
+TEST(AvatarInfoCommand, BadFramingAndBackgroundAreOneLineErrors) {
+  const std::string vrm = toonface::test::source_file("tests/fuzz/corpus/glb/vrm1_skinned.vrm");
+  const std::string clip = toonface::test::source_file("recordings/synthetic_human.mp4");
+  for (const char* bad : {"--framing waist", "--background 0,300,0", "--background green"}) {
+    const auto r = run_toonface("replay " + clip + " --headless --avatar " + vrm + " " + bad,
+                                "EGL_PLATFORM=surfaceless");
+    EXPECT_NE(r.code, 0) << bad;
+    EXPECT_NE(r.output.find(std::string(bad).substr(2, 6)), std::string::npos) << r.output;
+  }
 }

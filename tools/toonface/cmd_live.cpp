@@ -99,7 +99,7 @@ void add_live_command(CLI::App& app) {
     std::fflush(out);
     // Warm up: a GL driver compiles its shader variants on the first draws.
     for (int i = 0; i < 3; ++i)
-      run.view().render(Eigen::VectorXd::Zero(avatar.rig.expressions.size()), RenderPose{},
+      run.view().render(Eigen::VectorXd::Zero(avatar.expression_count()), ArkitWeights{}, RenderPose{},
                         cv::Mat(info.size, CV_8UC3, cv::Scalar::all(0)), {});
 
     bool quit = false, paused = false;

@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
@@ -25,10 +26,32 @@ cv::Size parse_size(const std::string& text) {
   return {w, h};
 }
 
+cv::Vec3b parse_background(const std::string& text) {
+  int r = 0, g = 0, b = 0;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d,%d,%d%c", &r, &g, &b, &extra) != 3 || r < 0 || g < 0 || b < 0 ||
+      r > 255 || g > 255 || b > 255)
+    throw std::invalid_argument("background '" + text + "': use R,G,B from 0 to 255, e.g. 0,255,0");
+  return {std::uint8_t(b), std::uint8_t(g), std::uint8_t(r)};
+}
+
 }  // namespace
 
 void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
   cmd.add_option("--avatar", flags.avatar, avatar_choices_help());
+  cmd.add_option("--framing", flags.framing,
+                 "glTF / VRM avatars: head, bust (default: head and shoulders) or full")
+      ->check(CLI::IsMember({"head", "bust", "full"}));
+  cmd.add_option("--background", flags.background, "background colour R,G,B (e.g. 0,255,0 for chroma key)")
+      ->check([](const std::string& s) {
+        try {
+          parse_background(s);
+          return std::string();
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
+        }
+      });
+  cmd.add_flag("--toon", flags.toon, "glTF / VRM avatars: our toon shading and ink outline");
   cmd.add_option("--record", flags.record, "mp4 to write (the shown frames at the source's rate)");
   cmd.add_option("--weights", flags.weights, "weights CSV to write (Live Link Face layout)");
   cmd.add_option("--size", flags.size, "the avatar's image size, WIDTHxHEIGHT (default 400x300)")
@@ -83,6 +106,9 @@ PipelineConfig pipeline_config(const PipelineFlags& flags) {
   c.puppeteer.tracking = flags.tracking;
   c.view.size = parse_size(flags.size);
   c.view.side_by_side = flags.side_by_side;
+  c.view.framing = parse_framing(flags.framing);
+  c.view.toon = flags.toon;
+  if (!flags.background.empty()) c.view.background = parse_background(flags.background);
   c.outputs.record = flags.record;
   c.outputs.weights = flags.weights;
   c.outputs.raw_video = flags.raw_video;

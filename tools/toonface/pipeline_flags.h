@@ -20,7 +20,8 @@ enum class FlagSet { replay, live, play };
 /// \brief The parsed values of the shared flags.
 struct PipelineFlags {
   std::string avatar, record, weights, tracker = "asm", size = "400x300";
-  bool side_by_side = false;
+  std::string framing = "bust", background;  ///< glTF / VRM framing; R,G,B
+  bool side_by_side = false, toon = false;
   BlinkOptions blink;
   TrackerOptions tracking;  ///< --face
   std::string virtual_camera, virtual_camera_format = "yuyv", virtual_camera_size = "640x480",
@@ -38,7 +39,8 @@ inline bool stdout_taken(const PipelineFlags& flags) { return flags.raw_video ==
 /// writing into \p flags (which must outlive the parse).
 void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set);
 
-/// \brief The pipeline configuration the flags ask for. \throw std::invalid_argument for a bad --size.
+/// \brief The pipeline configuration the flags ask for. \throw std::invalid_argument for a bad --size or
+/// --background.
 PipelineConfig pipeline_config(const PipelineFlags& flags);
 
 }  // namespace toonface::cli

@@ -23,7 +23,7 @@ Eigen::Matrix3d gltf_head_rotation(double yaw, double pitch, double roll);
 /// weights to its primitives, turns the neck bone by neck_share of the head rotation and the head bone
 /// by the rest (about each bone's own origin, so that their product is the whole rotation and the head
 /// rides on the neck), then skins every vertex (sum of weight * joint world * inverse bind) or, for
-/// unskinned primitives, applies its node's world matrix.
+/// unskinned primitives, applies its node's world matrix; normals follow.
 /// Requires: the scene stays unchanged while the poser is used (it keeps a reference).
 /// Ensures: positions() are world coordinates in the file's units; with zero weights and the identity
 /// rotation they are the avatar's rest pose; a vertex with no skin weight follows its node.
@@ -38,6 +38,9 @@ class GltfPoser {
 
   /// \brief Per primitive (GltfScene::primitives order), the last pose's world positions.
   const std::vector<Points>& positions() const { return positions_; }
+  /// \brief Per primitive, the last pose's unit world normals: the file's (plus morph deltas) turned with
+  /// the vertex, or, where the file has none, the posed triangles' area-weighted normals.
+  const std::vector<Points>& normals() const { return normals_; }
   /// \brief The nodes' world matrices of the last pose.
   const std::vector<Eigen::Matrix4d>& node_worlds() const { return worlds_; }
 
@@ -54,6 +57,7 @@ class GltfPoser {
   std::vector<Eigen::Matrix4d> worlds_;
   std::vector<std::vector<Eigen::Matrix4d>> joints_;  // per skin: joint world * inverse bind, this pose
   std::vector<Points> positions_;
+  std::vector<Points> normals_;
 };
 
 }  // namespace toonface

@@ -141,7 +141,6 @@ class RigRenderer {
   void blend(const Eigen::VectorXd& weights);
   std::vector<int> probe(const Eigen::VectorXd& weights, const RenderPose& pose);
   void learn_hidden_parts();
-  cv::Rect screen_box(const Eigen::Matrix4f& clip_from_model, int pad) const;
   Eigen::Matrix4f model_view_matrix(const RenderPose& pose) const;
   Eigen::Matrix4f projection_matrix() const;
 

@@ -32,7 +32,44 @@ void drive_jeeliz(Avatar& avatar) {
   }
 }
 
+int Avatar::expression_count() const {
+  if (!gltf) return rig.expressions.size();
+  int n = 0;
+  for (const GltfMesh& m : gltf->meshes) n += int(m.target_names.size());
+  return n;
+}
+
+std::vector<Eigen::VectorXd> mesh_weights(const GltfScene& scene, const Eigen::VectorXd& weights) {
+  std::vector<Eigen::VectorXd> out;
+  Eigen::Index at = 0;
+  for (const GltfMesh& m : scene.meshes) {
+    const Eigen::Index n = Eigen::Index(m.target_names.size());
+    out.push_back(at + n <= weights.size() ? Eigen::VectorXd(weights.segment(at, n))
+                                           : Eigen::VectorXd::Zero(n));
+    at += n;
+  }
+  return out;
+}
+
+Avatar load_gltf_avatar(const std::string& path) {
+  Avatar avatar;
+  auto scene = std::make_shared<GltfScene>(load_gltf_scene(path));
+  avatar.rig.name = fs::path(path).filename().string();
+  avatar.gltf_map = map_tracker_outputs(*scene);
+  avatar.gltf = std::move(scene);
+  return avatar;
+}
+
 Eigen::VectorXd drive_weights(const Avatar& avatar, const ArkitWeights& arkit) {
+  if (avatar.gltf) {
+    Eigen::VectorXd out(avatar.expression_count());
+    Eigen::Index at = 0;
+    for (const Eigen::VectorXd& w : morph_weights(*avatar.gltf, avatar.gltf_map, arkit)) {
+      out.segment(at, w.size()) = w;
+      at += w.size();
+    }
+    return out;
+  }
   Eigen::VectorXd out(avatar.rig.expressions.size());
   for (Eigen::Index i = 0; i < out.size(); ++i) {
     double w = 0;
@@ -43,8 +80,10 @@ Eigen::VectorXd drive_weights(const Avatar& avatar, const ArkitWeights& arkit) {
 }
 
 const char* avatar_choices_help() {
-  return "default (jeeliz boy, else built-in cartoon), cartoon, human, ict, a jeeliz name (boy, lapin, ...) "
-         "or a folder (avatar folder from `toonface clone`/`build-avatar`, jeeliz set, ICT pack)";
+  return "default (jeeliz boy, else built-in cartoon), cartoon, human, ict, a jeeliz name (boy, lapin, ...), "
+         "a folder (avatar folder from `toonface clone`/`build-avatar`, jeeliz set, ICT pack) or a glTF / "
+         "VRM "
+         "file (.glb, .gltf, .vrm)";
 }
 
 namespace {
@@ -92,9 +131,7 @@ Avatar load_named_avatar(const std::string& which, const std::optional<std::stri
       drive_by_name(avatar);
   } else if (const std::string ext = fs::path(which).extension().string();
              fs::is_regular_file(which) && (ext == ".glb" || ext == ".gltf" || ext == ".vrm")) {
-    throw std::invalid_argument("'" + which +
-                                "': glTF / VRM avatars cannot be played yet; `toonface avatar-info " + which +
-                                " --preview p.png` shows how the face drives it");
+    return load_gltf_avatar(which);
   } else if (fs::is_regular_file(fs::path(which) / "base.obj")) {
     jeeliz(which);
   } else if (fs::is_regular_file(fs::path(which) / "head_skin.obj")) {

@@ -70,7 +70,8 @@ bool FrameLoop::step(FrameFeed& feed) {
 
   if (view_ && (render_always_ || any_sink_wants_image())) {
     t = Clock::now();
-    out.image = view_->render(out.avatar_weights, out.face.pose, out.camera, out.face.landmarks);
+    out.image =
+        view_->render(out.avatar_weights, out.face.arkit, out.face.pose, out.camera, out.face.landmarks);
     out.avatar = view_->avatar_image();
     stages.add("render", ms_since(t));
   }

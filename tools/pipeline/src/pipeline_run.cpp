@@ -3,6 +3,7 @@
 
 #include <capture/v4l2_device.h>
 
+#include <cstdio>
 #include <stdexcept>
 
 namespace toonface {
@@ -36,8 +37,10 @@ PipelineRun::PipelineRun(std::string label, const PipelineConfig& config, const 
 
   ViewOptions view = config.view;
   if (view.text.empty()) view.text = {"avatar: " + avatar.rig.name};
-  view_ = context ? std::make_unique<AvatarView>(*context, avatar.rig, view)
-                  : std::make_unique<AvatarView>(avatar.rig, view);
+  view_ = context ? std::make_unique<AvatarView>(*context, avatar_, view)
+                  : std::make_unique<AvatarView>(avatar_, view);
+  for (const std::string& w : view_->warnings())
+    std::fprintf(stderr, "%s: warning: %s\n", label_.c_str(), w.c_str());
   if (stream.camera) {
     const BlendshapeRig face_rig = load_face_rig(data);
     face_rig_name_ = face_rig.name;

@@ -3,10 +3,13 @@
 /// \brief The avatar a command puppeteers, chosen by name, and how the solver's ARKit weights drive it;
 /// the face rig the solver fits. The one place that resolves --avatar for replay, live and play.
 #include <avatar/arkit.h>
+#include <avatar/gltf_drive.h>
+#include <avatar/gltf_scene.h>
 #include <avatar/rig.h>
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -14,13 +17,19 @@
 
 namespace toonface {
 
-/// \brief An avatar rig and how the solver's weights drive it.
+/// \brief An avatar and how the solver's weights drive it.
 ///
-/// Represents: the rig and, for each of its expressions, the (ARKit index, gain) pairs whose weighted
-/// sum (clamped to [0, 1]) is that expression's weight. An expression without pairs never moves.
+/// Represents: either one of our rigs and, for each of its expressions, the (ARKit index, gain) pairs
+/// whose weighted sum (clamped to [0, 1]) is that expression's weight (an expression without pairs never
+/// moves); or a user's glTF / VRM avatar (gltf set; rig holds only its name) and its drive map.
 struct Avatar {
   BlendshapeRig rig;
   std::vector<std::vector<std::pair<int, double>>> drives;
+  std::shared_ptr<const GltfScene> gltf;
+  GltfDriveMap gltf_map;
+  const std::string& name() const { return rig.name; }
+  /// \brief One weight per expression: the rig's, or every morph target of the glTF meshes in turn.
+  int expression_count() const;
 };
 
 /// \brief Drives each avatar shape by its ARKit counterpart (ARKit or ICT spelling, gain 1).
@@ -30,15 +39,22 @@ void drive_by_name(Avatar& avatar);
 /// \throw std::logic_error if the map names a shape ARKit does not have (it would never move).
 void drive_jeeliz(Avatar& avatar);
 
-/// \brief The avatar's weights (one per expression, in [0, 1]) for the ARKit weights \p arkit.
+/// \brief The avatar's weights (expression_count(), in [0, 1]) for the ARKit weights \p arkit.
 Eigen::VectorXd drive_weights(const Avatar& avatar, const ArkitWeights& arkit);
+
+/// \brief A glTF avatar's weights (drive_weights()) split per mesh, as GltfPoser takes them.
+std::vector<Eigen::VectorXd> mesh_weights(const GltfScene& scene, const Eigen::VectorXd& weights);
+
+/// \brief The user's glTF / VRM avatar in \p path, driven by map_tracker_outputs().
+/// \throw std::runtime_error naming the file and the part (see load_gltf_scene()).
+Avatar load_gltf_avatar(const std::string& path);
 
 /// \brief The avatar named by \p which: "" or "default" (the jeeliz boy from \p data, else the built-in
 /// cartoon), "cartoon"/"builtin-cartoon", "human"/"builtin-human", "ict", a jeeliz set name (boy, lapin,
 /// ...), or a folder (an avatar folder with avatar.json, a jeeliz set with base.obj, an ICT pack with
 /// head_skin.obj).
-/// \throw std::invalid_argument for an unknown name (listing the accepted ones) or a glTF / VRM file
-/// (.glb, .gltf, .vrm: not drawn yet; the message points to `avatar-info --preview`), std::runtime_error
+/// ..., or a glTF / VRM file (.glb, .gltf, .vrm: load_gltf_avatar()).
+/// \throw std::invalid_argument for an unknown name (listing the accepted ones), std::runtime_error
 /// when its files are missing or broken.
 Avatar load_named_avatar(const std::string& which, const std::optional<std::string>& data);
 

@@ -5,6 +5,7 @@
 #include "pipeline/avatar_loading.h"
 
 #include <render/gl_context.h>
+#include <render/gltf_renderer.h>
 #include <render/overlay.h>
 #include <render/rig_renderer.h>
 
@@ -12,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,28 +21,33 @@ namespace toonface {
 
 /// \brief How the avatar is shown.
 struct ViewOptions {
-  cv::Size size{400, 300};        ///< the avatar's image size
-  bool side_by_side = false;      ///< the camera frame (with landmarks) left of the avatar
-  std::vector<std::string> text;  ///< lines drawn at the top left of the avatar
+  cv::Size size{400, 300};              ///< the avatar's image size
+  bool side_by_side = false;            ///< the camera frame (with landmarks) left of the avatar
+  std::vector<std::string> text;        ///< lines drawn at the top left of the avatar
+  std::optional<cv::Vec3b> background;  ///< BGR; unset: the renderer's own
+  Framing framing = Framing::bust;      ///< glTF / VRM avatars: how much of them is shown
+  bool toon = false;                    ///< glTF / VRM avatars: the toon ramp and ink outline
 };
 
 /// \brief Renders one avatar, frame after frame.
 ///
-/// Represents: a RigRenderer for the avatar's rig on a GL context (its own headless one, or a given one such
-/// as a window's) and the composition of the shown frame. Requires: one thread; a given context outlives
-/// it. Ensures: render() returns a CV_8UC3 image of size() (the side-by-side size with a camera frame).
+/// Represents: a renderer for the avatar (RigRenderer for our rigs, GltfRenderer for a user's glTF / VRM
+/// avatar) on a GL context (its own headless one, or a given one such as a window's) and the composition
+/// of the shown frame. Requires: one thread; a given context and the avatar outlive it. Ensures: render()
+/// returns a CV_8UC3 image of size() (the side-by-side size with a camera frame).
 class AvatarView {
  public:
   /// \brief On an own headless (EGL) context. \throw std::runtime_error if none can be created;
   /// std::invalid_argument for a broken rig.
-  AvatarView(const BlendshapeRig& rig, const ViewOptions& options);
+  AvatarView(const Avatar& avatar, const ViewOptions& options);
   /// \brief On \p context (e.g. a GlWindow). \throw std::invalid_argument for a broken rig.
-  AvatarView(GlContext& context, const BlendshapeRig& rig, const ViewOptions& options);
+  AvatarView(GlContext& context, const Avatar& avatar, const ViewOptions& options);
+  ~AvatarView();
 
-  /// \brief The avatar for \p weights at \p pose, beside \p camera (when side by side and not empty)
-  /// with \p landmarks. \return the frame, valid until the next call.
-  const cv::Mat& render(const Eigen::VectorXd& weights, const RenderPose& pose, const cv::Mat& camera,
-                        const std::vector<cv::Point2f>& landmarks);
+  /// \brief The avatar for \p weights (drive_weights() of \p arkit) at \p pose, beside \p camera (when side
+  /// by side and not empty) with \p landmarks. \return the frame, valid until the next call.
+  const cv::Mat& render(const Eigen::VectorXd& weights, const ArkitWeights& arkit, const RenderPose& pose,
+                        const cv::Mat& camera, const std::vector<cv::Point2f>& landmarks);
 
   /// \brief The avatar alone, of the last render() (valid until the next call).
   const cv::Mat& avatar_image() const { return avatar_; }
@@ -50,14 +57,20 @@ class AvatarView {
   std::vector<std::string>& text() { return overlay_.text; }
   /// \brief The shown frame's size for a camera of \p camera size.
   cv::Size frame_size(cv::Size camera) const;
-  const RigRenderer& renderer() const { return renderer_; }
+  const RenderTimings& last_timings() const;
   const std::string& gl_description() const { return context_.description(); }
+  /// \brief What the renderer drew without (a glTF avatar's textures that did not decode).
+  std::vector<std::string> warnings() const;
 
  private:
+  void make_renderer();
+
   std::unique_ptr<HeadlessGlContext> own_context_;  // null on a given context
   GlContext& context_;
   ViewOptions options_;
-  RigRenderer renderer_;
+  const Avatar& model_;
+  std::unique_ptr<RigRenderer> rig_;  // one of the two
+  std::unique_ptr<GltfRenderer> gltf_;
   RenderOverlay overlay_;
   cv::Mat avatar_, frame_;
   bool landmarks_shown_ = true;
