@@ -57,6 +57,12 @@ Image preview_gltf(const GltfScene& scene, const std::vector<Points>& positions,
 
 Image preview_gltf_faces(const GltfScene& scene, const std::vector<PreviewFace>& faces, int width, int height,
                          std::vector<std::string>* warnings) {
+  return preview_gltf_faces(scene, map_tracker_outputs(scene), faces, width, height, warnings);
+}
+
+Image preview_gltf_faces(const GltfScene& scene, const GltfDriveMap& map,
+                         const std::vector<PreviewFace>& faces, int width, int height,
+                         std::vector<std::string>* warnings) {
   std::vector<Image> textures;
   for (const GltfImage& im : scene.images) {
     try {
@@ -74,7 +80,6 @@ Image preview_gltf_faces(const GltfScene& scene, const std::vector<PreviewFace>&
   BoundingBox framed;
   framed.min = box.min(), framed.max = box.max();
   const PreviewView view = PreviewView::framing(framed, width, height);
-  const GltfDriveMap map = map_tracker_outputs(scene);
   std::vector<Image> shots;
   for (const PreviewFace& f : faces) {
     const VrmExpressionEffect fx =

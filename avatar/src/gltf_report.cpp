@@ -1,5 +1,6 @@
 #include <avatar/gltf_report.h>
 
+#include <array>
 #include <map>
 
 namespace toonface {
@@ -16,6 +17,14 @@ std::string morph_name(const GltfScene& scene, const GltfMorphRef& r) {
   const GltfMesh& m = scene.meshes[std::size_t(r.mesh)];
   return (m.name.empty() ? "mesh " + std::to_string(r.mesh) : m.name) + "/" +
          m.target_names[std::size_t(r.target)];
+}
+
+// ARKit terms as a drive map file writes them: {"jawOpen": 1.0, ...}, or null for none.
+nlohmann::json terms_json(const std::vector<ArkitTerm>& terms) {
+  if (terms.empty()) return nullptr;
+  nlohmann::json out = nlohmann::json::object();
+  for (const ArkitTerm& t : terms) out[arkit_names()[std::size_t(t.shape)]] = t.gain;
+  return out;
 }
 
 const char* alpha_name(GltfAlphaMode mode) {
@@ -69,14 +78,32 @@ nlohmann::json gltf_scene_report(const GltfScene& scene, const GltfDriveMap& dri
                            {"override_look_at", e.override_look_at},
                            {"override_mouth", e.override_mouth}});
   }
-  json arkit = json::object();
-  for (int k = 0; k < kArkitCount; ++k) {
-    json refs = json::array();
-    for (const GltfMorphRef& r : drive.arkit[std::size_t(k)]) refs.push_back(morph_name(scene, r));
-    if (!refs.empty()) arkit[arkit_names()[std::size_t(k)]] = refs;
+  // The drive in effect: per ARKit shape what it reaches, and the whole map in the drive map file's format.
+  std::array<json, kArkitCount> reach;
+  json map = json::object(), presets = json::array(), undriven = json::array();
+  for (const GltfMorphDrive& d : drive.morphs) {
+    for (const ArkitTerm& t : d.terms) reach[std::size_t(t.shape)].push_back(morph_name(scene, d.target));
+    map[morph_name(scene, d.target)] = terms_json(d.terms);
   }
-  json presets = json::array(), undriven = json::array();
-  for (int e : drive.vrm_presets) presets.push_back(scene.expressions[std::size_t(e)].name);
+  for (const GltfExpressionDrive& d : drive.expressions) {
+    const std::string& name = scene.expressions[std::size_t(d.expression)].name;
+    if (d.preset >= 0) {
+      presets.push_back(name);
+      continue;
+    }
+    for (const ArkitTerm& t : d.terms) reach[std::size_t(t.shape)].push_back("vrm:" + name);
+    map["vrm:" + name] = terms_json(d.terms);
+  }
+  json arkit = json::object();
+  for (int k = 0; k < kArkitCount; ++k)
+    if (!reach[std::size_t(k)].is_null()) arkit[arkit_names()[std::size_t(k)]] = reach[std::size_t(k)];
+  json overrides = json::array();
+  for (const GltfDriveOverride& o : drive.overrides) {
+    json targets = json::array();
+    for (const GltfMorphRef& r : o.targets) targets.push_back(morph_name(scene, r));
+    for (int e : o.expressions) targets.push_back("vrm:" + scene.expressions[std::size_t(e)].name);
+    overrides.push_back({{"key", o.key}, {"sets", targets}, {"drive", terms_json(o.terms)}});
+  }
   for (const GltfMorphRef& r : drive.undriven) undriven.push_back(morph_name(scene, r));
   return {{"file", scene.path},
           {"generator", scene.generator},
@@ -101,6 +128,9 @@ nlohmann::json gltf_scene_report(const GltfScene& scene, const GltfDriveMap& dri
             {"arkit_shapes_found", drive.arkit_shapes_found},
             {"arkit", arkit},
             {"vrm_presets", presets},
+            {"map", map},
+            {"drive_map", drive.user_map},
+            {"overrides", overrides},
             {"undriven", undriven}}},
           {"warnings", scene.warnings}};
 }

@@ -1,9 +1,11 @@
-// `toonface avatar-info FILE`: what toonface finds in a user's glTF / VRM avatar and how the tracker's
-// outputs would drive it (meshes, morph targets, bones, expressions, materials, what is unsupported).
+// `toonface avatar-info FILE [--drive-map MAP.json]`: what toonface finds in a user's glTF / VRM avatar and
+// how the tracker's outputs would drive it (meshes, morph targets, bones, expressions, materials, what is
+// unsupported), with the user's drive map applied when given.
 #include "commands.h"
 #include "common.h"
 
 #include <avatar/gltf_drive.h>
+#include <avatar/gltf_drive_map.h>
 #include <avatar/gltf_preview.h>
 #include <avatar/gltf_report.h>
 #include <avatar/gltf_scene.h>
@@ -11,6 +13,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace toonface::cli {
@@ -21,6 +24,7 @@ struct AvatarInfoArgs {
   std::string file;
   std::string report;
   std::string preview;
+  std::string drive_map;
 };
 
 // The preview's faces: rest; jaw open with the left eye shut; a smile with the head turned right and down.
@@ -60,6 +64,22 @@ void print_summary(const nlohmann::json& r) {
   if (mode == "pose")
     std::printf(" (no expressions: the head pose only; `toonface clone` can add the 53 ICT shapes)");
   std::printf("; %zu morph targets nothing drives\n", d["undriven"].size());
+  if (!d["drive_map"].get<std::string>().empty())
+    std::printf("  drive map %s: %zu overrides\n", d["drive_map"].get<std::string>().c_str(),
+                d["overrides"].size());
+  for (const auto& o : d["overrides"]) {
+    std::string drive;
+    if (o["drive"].is_null()) drive = "undriven";
+    for (const auto& term : o["drive"].items()) {
+      char gain[32];
+      std::snprintf(gain, sizeof gain, "%g ", term.value().get<double>());
+      drive += (drive.empty() ? "" : " + ") + std::string(gain) + term.key();
+    }
+    std::string sets;
+    for (const auto& n : o["sets"]) sets += (sets.empty() ? "" : ", ") + n.get<std::string>();
+    std::printf("    %s = %s (%s)\n", o["key"].get<std::string>().c_str(), drive.c_str(),
+                sets.empty() ? "no target left: its meshes' own keys set them" : sets.c_str());
+  }
   for (const auto& w : r["warnings"]) std::printf("  warning: %s\n", w.get<std::string>().c_str());
 }
 
@@ -77,14 +97,19 @@ void add_avatar_info_command(CLI::App& app) {
       "--preview", args->preview,
       "PNG to write: the head at rest, with the jaw open and the left eye shut, and smiling turned "
       "right and down (a quick picture without the renderer)");
+  cmd->add_option("--drive-map", args->drive_map,
+                  "JSON drive map: which ARKit weights move which morph targets and VRM expressions, over "
+                  "the automatic map (docs/examples/drive-map.json)");
   cmd->callback([args] {
     const GltfScene scene = load_gltf_scene(args->file);
-    const nlohmann::json report = gltf_scene_report(scene, map_tracker_outputs(scene));
+    GltfDriveMap drive = map_tracker_outputs(scene);
+    if (!args->drive_map.empty()) drive = load_drive_map(args->drive_map, scene, std::move(drive));
+    const nlohmann::json report = gltf_scene_report(scene, drive);
     print_summary(report);
     if (!args->report.empty()) write_report(report, args->report);
     if (!args->preview.empty()) {
       std::vector<std::string> warnings;
-      write_png(preview_gltf_faces(scene, preview_faces(), 240, 300, &warnings), args->preview);
+      write_png(preview_gltf_faces(scene, drive, preview_faces(), 240, 300, &warnings), args->preview);
       for (const std::string& w : warnings) std::printf("  warning: %s\n", w.c_str());
       std::printf("  preview: %s\n", args->preview.c_str());
     }

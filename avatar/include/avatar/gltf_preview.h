@@ -6,6 +6,7 @@
 /// base colour texture or factor are ignored.
 
 #include <avatar/arkit.h>
+#include <avatar/gltf_drive.h>
 #include <avatar/gltf_scene.h>
 #include <avatar/preview.h>
 #include <avatar/rig.h>
@@ -33,6 +34,12 @@ struct PreviewFace {
 /// morph_weights(), posed by GltfPoser), each width x height, framed on the head (GltfPoser::head_box(),
 /// else the whole rest pose). Textures that do not decode are drawn without and named in \p warnings.
 Image preview_gltf_faces(const GltfScene& scene, const std::vector<PreviewFace>& faces, int width, int height,
+                         std::vector<std::string>* warnings = nullptr);
+
+/// \brief As preview_gltf_faces() above, driven through \p map (e.g. a user's drive map) instead.
+/// \pre \p map is a drive map of \p scene.
+Image preview_gltf_faces(const GltfScene& scene, const GltfDriveMap& map,
+                         const std::vector<PreviewFace>& faces, int width, int height,
                          std::vector<std::string>* warnings = nullptr);
 
 }  // namespace toonface
