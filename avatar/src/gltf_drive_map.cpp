@@ -58,7 +58,7 @@ std::size_t distance(const std::string& a, const std::string& b) {
 }
 
 // " (close: a, b)" for the candidates within a few edits of \p wanted (letter case aside) or spelling the
-// same ARKit shape, else " (" + \p many + " N, such as a, b, c)", or "" without candidates.
+// same ARKit shape, else " (" + \p many + " N names, such as a, b, c)", or "" without candidates.
 std::string close_names(const std::string& wanted, const std::vector<std::string>& candidates,
                         const std::string& many) {
   const std::string w = lower(wanted);
@@ -84,7 +84,7 @@ std::string close_names(const std::string& wanted, const std::vector<std::string
   if (!out.empty()) return " (close: " + out + ")";
   if (candidates.empty()) return "";
   for (std::size_t i = 0; i < candidates.size() && i < 3; ++i) out += (i ? ", " : "") + candidates[i];
-  return " (" + many + " " + std::to_string(candidates.size()) + ", such as " + out + ")";
+  return " (" + many + " " + std::to_string(candidates.size()) + " names, such as " + out + ")";
 }
 
 std::string mesh_name(const GltfScene& scene, int mesh) {
