@@ -5,7 +5,7 @@
 #   of the parser libraries. tools/fuzz configures, builds and runs them for a bounded time.
 option(TOONFACE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
-set(TOONFACE_FUZZ_TARGETS obj ply landmarks pts asm pca ict glb avatar_json csv cli eye eye_labels vmc)
+set(TOONFACE_FUZZ_TARGETS obj ply landmarks pts asm pca ict glb drive_map avatar_json csv cli eye eye_labels vmc)
 set(TOONFACE_FUZZ_LIBS_obj toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_ply toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_landmarks toonface_avatar)
@@ -14,6 +14,7 @@ set(TOONFACE_FUZZ_LIBS_asm toonface_tracking)
 set(TOONFACE_FUZZ_LIBS_pca toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_ict toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_glb toonface_avatar)
+set(TOONFACE_FUZZ_LIBS_drive_map toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_avatar_json toonface_avatar)
 set(TOONFACE_FUZZ_LIBS_csv toonface_tracking)
 set(TOONFACE_FUZZ_LIBS_cli toonface_cli)
