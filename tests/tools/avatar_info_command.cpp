@@ -29,6 +29,34 @@ TEST(AvatarInfoCommand, VrmSeedReportsBonesExpressionsAndTheDrive) {
   EXPECT_EQ(j["meshes"][0]["skinned"], true);
 }
 
+TEST(AvatarInfoCommand, DriveMapOverridesShowInTheSummaryAndTheReport) {
+  const std::string vrm = toonface::test::source_file("tests/fuzz/corpus/glb/vrm1_skinned.vrm");
+  const fs::path dir = fs::temp_directory_path() / "avatar_info_drive_map";
+  fs::create_directories(dir);
+  // The seed's custom expression smirk by a smile, its preset aa held still.
+  std::ofstream(dir / "map.json") << R"({"vrm:smirk": {"mouthSmileLeft": 0.5}, "vrm:aa": null})";
+  const std::string report = (dir / "report.json").string();
+  const auto r = run_toonface("avatar-info " + vrm + " --drive-map " + (dir / "map.json").string() +
+                              " --report " + report);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("2 overrides"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vrm:smirk = 0.5 mouthSmileLeft (vrm:smirk)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vrm:aa = undriven"), std::string::npos) << r.output;
+  std::ifstream in(report);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["drive"]["vrm_presets"], nlohmann::json({"happy"}));
+  EXPECT_EQ(j["drive"]["arkit"]["mouthSmileLeft"], nlohmann::json({"vrm:smirk"}));
+  EXPECT_EQ(j["drive"]["map"]["vrm:smirk"]["mouthSmileLeft"], 0.5);
+
+  std::ofstream(dir / "bad.json") << R"({"vrm:smirk": "mouthSmile"})";
+  const auto bad = run_toonface("avatar-info " + vrm + " --drive-map " + (dir / "bad.json").string());
+  EXPECT_EQ(bad.code, 1) << bad.output;
+  EXPECT_NE(bad.output.find((dir / "bad.json").string() + ": drive map key 'vrm:smirk': 'mouthSmile' is not"),
+            std::string::npos)
+      << bad.output;
+  EXPECT_EQ(std::count(bad.output.begin(), bad.output.end(), '\n'), 1) << bad.output;
+}
+
 TEST(AvatarInfoCommand, ReadyPlayerMeIsPerfectSync) {
   TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
   const auto r = run_toonface("avatar-info " + toonface::test::data_file("avatars/rpm-brunette-t.glb"));
@@ -76,6 +104,24 @@ TEST(AvatarInfoCommand, PreviewShowsTheJawOpenAndTheHeadTurned) {
   EXPECT_GT(change(2, cv::Rect(40, 40, 160, 160)), 10.0);  // the turned head
   // The avatar is drawn: the panel is not the white background.
   EXPECT_LT(cv::mean(panel(0))[0], 200.0);
+}
+
+TEST(AvatarInfoCommand, PreviewFollowsTheDriveMap) {
+  TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
+  const fs::path dir = fs::temp_directory_path() / "avatar_info_preview_map";
+  fs::create_directories(dir);
+  std::ofstream(dir / "still_jaw.json") << R"({"jawOpen": null})";
+  const std::string png = (dir / "preview.png").string();
+  const auto r = run_toonface("avatar-info " + toonface::test::data_file("avatars/rpm-brunette-t.glb") +
+                              " --drive-map " + (dir / "still_jaw.json").string() + " --preview " + png);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const cv::Mat image = cv::imread(png);
+  ASSERT_EQ(image.cols, 3 * 240 + 2 * 4);
+  // The second face opens the jaw (a change of more than 20 without the map): held still, the mouth stays.
+  const cv::Rect mouth(90, 130, 60, 50);
+  cv::Mat d;
+  cv::absdiff(image(cv::Rect(244, 0, 240, 300))(mouth), image(cv::Rect(0, 0, 240, 300))(mouth), d);
+  EXPECT_LT(cv::mean(d)[0] + cv::mean(d)[1] + cv::mean(d)[2], 2.0);
 }
 
 TEST(AvatarInfoCommand, PlayingAGltfAvatarSaysItIsNotSupportedYetAndPointsToThePreview) {
