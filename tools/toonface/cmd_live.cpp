@@ -72,7 +72,7 @@ void add_live_command(CLI::App& app) {
     const std::optional<std::string> data = find_data_dir(args->data);
     PipelineConfig config = pipeline_config(args->flags);
     config.render_always = true;  // the latency is measured to the rendered avatar
-    const Avatar avatar = load_named_avatar(args->flags.avatar, data);
+    const Avatar avatar = load_flagged_avatar(args->flags, data);
     std::unique_ptr<GlWindow> window;
     if (!args->headless) {
       const cv::Size composed = side_by_side_size(info.size, config.view.size);

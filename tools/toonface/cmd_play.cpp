@@ -51,7 +51,7 @@ void add_play_command(CLI::App& app) {
       throw std::invalid_argument("play needs a weights take (TAKE.csv) or --vmc-listen PORT, not both");
     const LiveLinkTake take = vmc ? LiveLinkTake{} : read_live_link_csv(args->take);
     const double fps = args->fps > 0 ? args->fps : (take.fps > 0 ? take.fps : 30.0);
-    const Avatar avatar = load_named_avatar(args->flags.avatar, find_data_dir(args->data));
+    const Avatar avatar = load_flagged_avatar(args->flags, find_data_dir(args->data));
     PipelineConfig config = pipeline_config(args->flags);
     config.render_always = true;
     std::unique_ptr<FrameFeed> feed;

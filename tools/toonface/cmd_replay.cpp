@@ -48,7 +48,7 @@ void add_replay_command(CLI::App& app) {
     const std::optional<std::string> data = find_data_dir(args->data);
     PipelineConfig config = pipeline_config(args->flags);
     config.render_always = true;  // replay is a preview: its speed figure includes the render
-    const Avatar avatar = load_named_avatar(args->flags.avatar, data);
+    const Avatar avatar = load_flagged_avatar(args->flags, data);
     // A window when asked for (no --headless) and a display exists; else offscreen only.
     std::unique_ptr<GlWindow> window;
     if (!args->headless && std::getenv("DISPLAY")) {

@@ -51,6 +51,9 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
           return std::string(e.what());
         }
       });
+  cmd.add_option("--drive-map", flags.drive_map,
+                 "glTF / VRM avatars: a JSON file saying which ARKit weights move which morph targets or VRM "
+                 "expressions (see `avatar-info --drive-map`)");
   cmd.add_flag("--toon", flags.toon, "glTF / VRM avatars: our toon shading and ink outline");
   cmd.add_option("--record", flags.record, "mp4 to write (the shown frames at the source's rate)");
   cmd.add_option("--weights", flags.weights, "weights CSV to write (Live Link Face layout)");
@@ -97,6 +100,12 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
   }
   cmd.add_flag("--side-by-side", flags.side_by_side,
                "show and record the camera frame (with landmarks) left of the avatar");
+}
+
+Avatar load_flagged_avatar(const PipelineFlags& flags, const std::optional<std::string>& data) {
+  Avatar avatar = load_named_avatar(flags.avatar, data);
+  if (!flags.drive_map.empty()) apply_drive_map(avatar, flags.drive_map);
+  return avatar;
 }
 
 PipelineConfig pipeline_config(const PipelineFlags& flags) {

@@ -4,6 +4,7 @@
 /// each, turned into the pipeline library's configuration.
 #include <pipeline/pipeline_run.h>
 
+#include <optional>
 #include <string>
 
 namespace CLI {
@@ -20,7 +21,7 @@ enum class FlagSet { replay, live, play };
 /// \brief The parsed values of the shared flags.
 struct PipelineFlags {
   std::string avatar, record, weights, tracker = "asm", size = "400x300";
-  std::string framing = "bust", background;  ///< glTF / VRM framing; R,G,B
+  std::string framing = "bust", background, drive_map;  ///< glTF / VRM framing; R,G,B; map file
   bool side_by_side = false, toon = false;
   BlinkOptions blink;
   TrackerOptions tracking;  ///< --face
@@ -38,6 +39,10 @@ inline bool stdout_taken(const PipelineFlags& flags) { return flags.raw_video ==
 /// and live (and for replay and live --tracker and the blink flags; --side-by-side for replay) to \p cmd,
 /// writing into \p flags (which must outlive the parse).
 void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set);
+
+/// \brief The avatar --avatar names, with --drive-map applied. \throw as load_named_avatar(),
+/// apply_drive_map().
+Avatar load_flagged_avatar(const PipelineFlags& flags, const std::optional<std::string>& data);
 
 /// \brief The pipeline configuration the flags ask for. \throw std::invalid_argument for a bad --size or
 /// --background.

@@ -4,6 +4,7 @@
 #include <avatar/asset_names.h>
 #include <avatar/avatar_format.h>
 #include <avatar/builtin.h>
+#include <avatar/gltf_drive_map.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -58,6 +59,13 @@ Avatar load_gltf_avatar(const std::string& path) {
   avatar.gltf_map = map_tracker_outputs(*scene);
   avatar.gltf = std::move(scene);
   return avatar;
+}
+
+void apply_drive_map(Avatar& avatar, const std::string& path) {
+  if (!avatar.gltf)
+    throw std::invalid_argument("--drive-map " + path + ": only glTF / VRM avatars take a drive map, not '" +
+                                avatar.name() + "'");
+  avatar.gltf_map = load_drive_map(path, *avatar.gltf, avatar.gltf_map);
 }
 
 Eigen::VectorXd drive_weights(const Avatar& avatar, const ArkitWeights& arkit) {

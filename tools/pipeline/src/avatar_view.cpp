@@ -52,7 +52,7 @@ const cv::Mat& AvatarView::render(const Eigen::VectorXd& weights, const ArkitWei
     const GltfScene& scene = *model_.gltf;
     // VRM texture transform binds (e.g. an eye texture's offset per expression) follow the expressions.
     VrmExpressionEffect effect;
-    const bool binds = model_.gltf_map.mode == GltfDriveMode::vrm;
+    const bool binds = !scene.expressions.empty();
     if (binds)
       effect = evaluate_vrm_expressions(scene, vrm_expression_weights(scene, model_.gltf_map, arkit));
     avatar_ = gltf_->render(mesh_weights(scene, weights), pose, binds ? &effect : nullptr, overlay_);

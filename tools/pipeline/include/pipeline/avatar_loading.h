@@ -49,6 +49,10 @@ std::vector<Eigen::VectorXd> mesh_weights(const GltfScene& scene, const Eigen::V
 /// \throw std::runtime_error naming the file and the part (see load_gltf_scene()).
 Avatar load_gltf_avatar(const std::string& path);
 
+/// \brief Applies the user's drive map \p path (gltf_drive_map.h) to a glTF / VRM avatar.
+/// \throw std::invalid_argument if \p avatar is not one; std::runtime_error for a bad map (one line).
+void apply_drive_map(Avatar& avatar, const std::string& path);
+
 /// \brief The avatar named by \p which: "" or "default" (the jeeliz boy from \p data, else the built-in
 /// cartoon), "cartoon"/"builtin-cartoon", "human"/"builtin-human", "ict", a jeeliz set name (boy, lapin,
 /// ...), or a folder (an avatar folder with avatar.json, a jeeliz set with base.obj, an ICT pack with
