@@ -9,11 +9,13 @@
 #include <avatar/arkit.h>
 #include <avatar/gltf_drive.h>
 #include <avatar/gltf_scene.h>
+#include <avatar/vrm_expressions.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <string>
 
@@ -55,4 +57,188 @@ TEST(GltfRenderer, ReadyPlayerMeBustIsFramedOnTheHeadAndFollowsJawAndHead) {
   const cv::Rect box = cv::boundingRect(mask);
   EXPECT_NEAR(box.x + box.width / 2.0, neutral.cols / 2.0, 0.05 * neutral.cols);
   EXPECT_GT(cv::countNonZero(mask), 0.2 * mask.total());
+}
+
+namespace {
+
+// Where a world point lands in the image of \p c (threejs-check.md's VIEW.json formula).
+cv::Point project(const GltfCamera& c, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d f = (c.target - c.eye).normalized(), r = c.up.cross(c.eye - c.target).normalized();
+  const Eigen::Vector3d u = (c.eye - c.target).normalized().cross(r);
+  const Eigen::Vector3d d = p - c.eye;
+  const double x = d.dot(r), y = d.dot(u), z = -d.dot(f);
+  const double t = std::tan(c.fov_y_deg * M_PI / 360.0), aspect = double(c.width) / c.height;
+  return {int(std::floor((x / -z / t / aspect + 1) * c.width / 2)),
+          int(std::floor((1 - y / -z / t) * c.height / 2))};
+}
+
+// A quad [x0, x1] x [y0, y1] at depth z, facing +Z (or -Z when flipped), as one primitive of node 0.
+GltfPrimitive quad(double x0, double x1, double y0, double y1, double z, int material, bool flipped = false) {
+  GltfPrimitive p;
+  p.node = 0, p.mesh = 0, p.material = material;
+  p.positions.resize(4, 3);
+  p.positions << x0, y0, z, x1, y0, z, x1, y1, z, x0, y1, z;
+  p.uvs.resize(4, 2);
+  p.uvs << 0, 1, 1, 1, 1, 0, 0, 0;  // glTF: v = 0 at the image's top
+  p.triangles.resize(2, 3);
+  if (flipped)
+    p.triangles << 0, 2, 1, 0, 3, 2;
+  else
+    p.triangles << 0, 1, 2, 0, 2, 3;
+  return p;
+}
+
+// An opaque red wall; in front of it a half-transparent blue card (left), a masked green card whose
+// texture is transparent in its top half (right), and two back-facing cards: single-sided (culled) and
+// double-sided (drawn, yellow).
+GltfScene material_scene() {
+  GltfScene s;
+  s.nodes.resize(1);
+  s.node_order = {0};
+  s.meshes.push_back({"cards", {}});
+  GltfMaterial red, blue, green, hidden, yellow;
+  red.base_color = {1, 0, 0, 1};
+  blue.base_color = {0, 0, 1, 0.5};
+  blue.alpha_mode = GltfAlphaMode::blend;
+  green.base_color = {0, 1, 0, 1};
+  green.alpha_mode = GltfAlphaMode::mask;
+  green.base_color_image = 0;
+  hidden.base_color = {1, 1, 1, 1};
+  yellow.base_color = {1, 1, 0, 1};
+  yellow.double_sided = true;
+  s.materials = {red, blue, green, hidden, yellow};
+  // An 8 x 8 PNG: transparent rows 0-3, opaque white rows 4-7.
+  std::vector<std::uint8_t> rgba(8 * 8 * 4, 255);
+  for (int i = 0; i < 8 * 4; ++i) rgba[size_t(4 * i + 3)] = 0;
+  cv::Mat bgra(8, 8, CV_8UC4);
+  for (int i = 0; i < 64; ++i)
+    bgra.at<cv::Vec4b>(i / 8, i % 8) = {rgba[size_t(4 * i + 2)], rgba[size_t(4 * i + 1)], rgba[size_t(4 * i)],
+                                        rgba[size_t(4 * i + 3)]};
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", bgra, png);
+  s.images.push_back({"mask", "image/png", png});
+  s.primitives = {quad(-1, 1, -1, 1, 0, 0), quad(-0.9, -0.1, -0.9, 0.9, 0.5, 1),
+                  quad(0.1, 0.9, -0.9, 0.9, 0.5, 2), quad(-0.6, -0.4, 0.5, 0.7, 0.7, 3, true),
+                  quad(0.4, 0.6, 0.5, 0.7, 0.7, 4, true)};
+  return s;
+}
+
+}  // namespace
+
+TEST(GltfRenderer, MaskBlendAndDoubleSidedMaterialsOnBothBackEnds) {
+  const GltfScene scene = material_scene();
+  for (RenderBackend backend : {RenderBackend::cpu, RenderBackend::gl}) {
+    GltfRenderOptions options;
+    options.framing = Framing::full;
+    options.unlit = true;
+    options.render.backend = backend;
+    options.render.background = {255, 255, 255};
+    GltfRenderer renderer(test::gl_context(), scene, options);
+    const cv::Mat image = renderer.render({});
+    maybe_save(backend == RenderBackend::cpu ? "materials_cpu" : "materials_gl", image);
+    auto at = [&](double x, double y, double z) {
+      const cv::Point p = project(renderer.camera(), {x, y, z});
+      return image.at<cv::Vec3b>(p);
+    };
+    const char* name = backend == RenderBackend::cpu ? "cpu" : "gl";
+    const cv::Vec3b wall = at(0, -0.95, 0), blended = at(-0.5, -0.3, 0.5);
+    const cv::Vec3b masked_top = at(0.5, 0.45, 0.5), masked_bottom = at(0.5, -0.45, 0.5);
+    const cv::Vec3b culled = at(-0.5, 0.6, 0.7), double_sided = at(0.5, 0.6, 0.7);
+    EXPECT_EQ(wall, cv::Vec3b(0, 0, 255)) << name;
+    // Blue at alpha 0.5 over red (BGR).
+    EXPECT_NEAR(blended[0], 128, 2) << name;
+    EXPECT_NEAR(blended[2], 128, 2) << name;
+    EXPECT_LT(blended[1], 3) << name;
+    EXPECT_EQ(masked_top, cv::Vec3b(0, 0, 255)) << name << ": the transparent half is dropped";
+    EXPECT_EQ(masked_bottom, cv::Vec3b(0, 255, 0)) << name;
+    for (int c = 0; c < 3; ++c)  // the blended card behind it shows through
+      EXPECT_NEAR(culled[c], blended[c], 1) << name << ": a single-sided back face is culled";
+    EXPECT_EQ(double_sided, cv::Vec3b(0, 255, 255)) << name;
+  }
+}
+
+namespace {
+
+struct Colours {
+  double green = 0, red = 0;  // fractions of the image
+};
+
+Colours colours(const cv::Mat& bgr) {
+  Colours c;
+  const double n = double(bgr.total());
+  for (auto it = bgr.begin<cv::Vec3b>(); it != bgr.end<cv::Vec3b>(); ++it) {
+    const int b = (*it)[0], g = (*it)[1], r = (*it)[2];
+    c.green += (g > 100 && g > r + 50 && g > b + 50) / n;
+    c.red += (r > 120 && r > g + 60 && r > b + 60) / n;
+  }
+  return c;
+}
+
+GltfScene vrm_sample(const std::string& name) {
+  return load_gltf_scene(test::data_file("avatars/vrm-samples/" + name + "/" + name + ".vrm"));
+}
+
+// The sample drawn with happy and blink at the given weights (the other expressions 0).
+cv::Mat draw_sample(const GltfScene& s, double happy, double blink, RenderBackend backend) {
+  GltfRenderOptions options;
+  options.framing = Framing::full;
+  options.render.width = 240, options.render.height = 300;
+  options.render.backend = backend;
+  GltfRenderer renderer(test::gl_context(), s, options);
+  std::vector<double> w(s.expressions.size(), 0.0);
+  for (size_t e = 0; e < s.expressions.size(); ++e)
+    w[e] = s.expressions[e].name == "happy" ? happy : s.expressions[e].name == "blink" ? blink : 0.0;
+  const VrmExpressionEffect fx = evaluate_vrm_expressions(s, w);
+  return renderer.render(fx.morph, {}, &fx);
+}
+
+}  // namespace
+
+TEST(GltfRenderer, VrmBinaryAndOverrideSamplesShowOnlyGreenChecks) {
+  TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overrides");
+  TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overridden");
+  for (const char* name :
+       {"VRMC_vrm_expressions_isBinary_Overrides", "VRMC_vrm_expressions_isBinary_Overridden"}) {
+    const GltfScene s = vrm_sample(name);
+    for (RenderBackend backend : {RenderBackend::cpu, RenderBackend::gl})
+      for (auto [happy, blink] :
+           std::vector<std::pair<double, double>>{{0, 0}, {0.7, 0.5}, {0.3, 0.5}, {1, 1}, {0.5, 1}}) {
+        const cv::Mat image = draw_sample(s, happy, blink, backend);
+        maybe_save(std::string(name) + "_" + std::to_string(int(happy * 10)) +
+                       std::to_string(int(blink * 10)) + (backend == RenderBackend::cpu ? "_cpu" : "_gl"),
+                   image);
+        const Colours c = colours(image);
+        EXPECT_GT(c.green, 0.1) << name << " happy " << happy << " blink " << blink;
+        EXPECT_LT(c.red, 0.001) << name << " happy " << happy << " blink " << blink;
+      }
+  }
+}
+
+TEST(GltfRenderer, VrmSampleIgnoringBinaryAndOverridesShowsRed) {
+  TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overrides");
+  GltfScene s = vrm_sample("VRMC_vrm_expressions_isBinary_Overrides");
+  for (VrmExpression& e : s.expressions) e.is_binary = false, e.override_blink = "none";
+  EXPECT_GT(colours(draw_sample(s, 0.7, 0.5, RenderBackend::cpu)).red, 0.02);
+}
+
+TEST(GltfRenderer, CpuAndGlBackEndsDrawTheSameAvatar) {
+  TOONFACE_REQUIRE_DATA(kRpm);
+  const GltfScene scene = load_gltf_scene(test::data_file(kRpm));
+  cv::Mat images[2];
+  for (RenderBackend backend : {RenderBackend::cpu, RenderBackend::gl}) {
+    GltfRenderOptions options;
+    options.render.backend = backend;
+    GltfRenderer renderer(test::gl_context(), scene, options);
+    RenderPose pose;
+    pose.yaw = 0.3;
+    images[backend == RenderBackend::gl] = renderer.render(arkit_weights(scene, "jawOpen", 1), pose);
+  }
+  const cv::Mat a = test::foreground(images[0], RenderOptions{}.background),
+                b = test::foreground(images[1], RenderOptions{}.background);
+  const double iou = cv::countNonZero(a & b) / std::max(1.0, double(cv::countNonZero(a | b)));
+  EXPECT_GT(iou, 0.99);
+  cv::Mat diff;
+  cv::absdiff(images[0], images[1], diff);
+  const cv::Scalar mean = cv::mean(diff, a & b);
+  EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3, 4.0);
 }
