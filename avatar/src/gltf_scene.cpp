@@ -1,6 +1,7 @@
 #include <avatar/gltf_scene.h>
 
 #include "gltf_accessors.h"
+#include "gltf_meshopt.h"
 #include "gltf_vrm.h"
 
 #include <Eigen/Geometry>
@@ -261,7 +262,7 @@ void read_nodes(const tinygltf::Model& model, const std::string& name, GltfScene
 bool gltf_extension_supported(const std::string& e) {
   static const std::set<std::string> supported = {"KHR_mesh_quantization", "KHR_materials_unlit",
                                                   "KHR_texture_transform", "KHR_materials_emissive_strength",
-                                                  "EXT_texture_webp"};
+                                                  "EXT_texture_webp",      "EXT_meshopt_compression"};
   return supported.count(e) > 0;
 }
 
@@ -283,8 +284,11 @@ GltfScene load_gltf_scene(const std::vector<std::uint8_t>& bytes, const std::str
   loader.SetImageLoader(keep_encoded, nullptr);
   loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
   std::string err, warn;
-  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
-  const unsigned int size = static_cast<unsigned int>(bytes.size());
+  // EXT_meshopt_compression's fallback buffers hold no data: tinygltf gets the file without them.
+  const std::vector<std::uint8_t> repacked = gltf::without_meshopt_fallbacks(json, bytes, binary, name);
+  const std::vector<std::uint8_t>& input = repacked.empty() ? bytes : repacked;
+  const auto* data = reinterpret_cast<const unsigned char*>(input.data());
+  const unsigned int size = static_cast<unsigned int>(input.size());
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, size, base_dir)
                          : loader.LoadASCIIFromString(&model, &err, &warn,
                                                       reinterpret_cast<const char*>(data), size, base_dir);
@@ -293,6 +297,7 @@ GltfScene load_gltf_scene(const std::vector<std::uint8_t>& bytes, const std::str
     while (!err.empty() && err.back() == ' ') err.pop_back();
     throw std::runtime_error("cannot read '" + name + "' as glTF: " + (err.empty() ? "unknown error" : err));
   }
+  gltf::decode_meshopt_views(json, binary, model, name);  // before any accessor is read
   scene.generator = model.asset.generator;
   read_nodes(model, name, scene);
   read_skins(model, name, scene);
