@@ -30,3 +30,5 @@ foreach(folder avatar capture tracking render outputs pipeline evaluation traini
                          ENVIRONMENT "EGL_PLATFORM=surfaceless")
   endforeach()
 endforeach()
+# The EXT_meshopt_compression tests encode with libmeshoptimizer themselves (tests/common/meshopt_glb.h).
+target_link_libraries(avatar_gltf_meshopt PRIVATE meshoptimizer::meshoptimizer)

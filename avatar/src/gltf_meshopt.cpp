@@ -50,6 +50,7 @@ std::vector<char> fallback_buffers(const json& json_root, bool binary) {
   out.resize(buffers.size(), 0);
   for (std::size_t k = 0; k < buffers.size(); ++k) {
     const json& b = buffers[k];
+    if (!b.is_object()) continue;  // tinygltf's to refuse
     const json& flag = member(view_extension(b), "fallback");
     const bool no_uri = !member(b, "uri").is_string();
     out[k] = (flag.is_boolean() && flag.get<bool>()) || (no_uri && !(binary && k == 0));

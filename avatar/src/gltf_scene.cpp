@@ -276,8 +276,11 @@ GltfScene load_gltf_scene(const std::vector<std::uint8_t>& bytes, const std::str
   gltf::read_extension_lists(json, scene);
   for (const std::string& e : scene.extensions_required)
     if (!gltf_extension_supported(e))
-      throw std::runtime_error(name + ": needs the glTF extension " + e +
-                               ", which toonface does not support");
+      throw std::runtime_error(
+          name + ": needs the glTF extension " + e + ", which toonface does not support" +
+          // gltfpack -cz and -ce khr write it with a vertex codec newer than Debian's libmeshoptimizer.
+          (e == "KHR_meshopt_compression" ? " (gltfpack -cc writes EXT_meshopt_compression, which it does)"
+                                          : ""));
 
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;

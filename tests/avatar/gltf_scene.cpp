@@ -149,8 +149,8 @@ TEST(GltfScene, QuadWithSparseTargetsQuantizedUvsAndAStrip) {
 TEST(GltfScene, BrokenFilesGiveOneLineErrorsNamingThePart) {
   {
     QuadFile f;
-    f.gltf["extensionsRequired"] = {"EXT_meshopt_compression"};
-    EXPECT_NE(load_error(f.bytes()).find("EXT_meshopt_compression"), std::string::npos);
+    f.gltf["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+    EXPECT_NE(load_error(f.bytes()).find("KHR_draco_mesh_compression"), std::string::npos);
   }
   {
     QuadFile f;

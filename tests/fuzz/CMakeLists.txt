@@ -45,4 +45,6 @@ foreach(name ${TOONFACE_FUZZ_TARGETS})
 endforeach()
 
 add_executable(fuzz_make_seeds make_seeds.cpp)
-target_link_libraries(fuzz_make_seeds PRIVATE toonface_avatar toonface_tracking toonface_training opencv_imgproc)
+target_link_libraries(fuzz_make_seeds PRIVATE toonface_avatar toonface_tracking toonface_training opencv_imgproc
+                      meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json)
+target_include_directories(fuzz_make_seeds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)  # meshopt_glb.h

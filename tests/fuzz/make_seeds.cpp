@@ -8,6 +8,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "meshopt_glb.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -121,6 +123,13 @@ void write_avatar(const fs::path& corpus) {
   fs::remove_all(folder);
 }
 
+// The grid of tests/common/meshopt_glb.h with EXT_meshopt_compression: every mode, two filters.
+void write_meshopt(const fs::path& corpus) {
+  const std::vector<std::uint8_t> bytes = test::meshopt_grid_glb(test::meshopt_grid(4), true).bytes();
+  std::ofstream(corpus / "glb" / "meshopt_grid.glb", std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -136,6 +145,7 @@ int main(int argc, char** argv) {
   write_ict(root / "ict");
   write_mesh(grid_mesh(3), (root / "ply" / "seed_binary.ply").string());
   write_avatar(root);
+  write_meshopt(root);
   std::printf("seeds written under %s\n", root.c_str());
   return 0;
 }
