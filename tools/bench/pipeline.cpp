@@ -1,12 +1,13 @@
 // The pipeline per frame on a real 400x300 clip, as `toonface replay` runs it (the same FrameLoop):
-// decode (VideoFileSource) + track (asm, dlib HOG detector) + solve (ICT-FaceKit) + render (jeeliz boy,
-// 400x300, text overlay; optionally side by side with the camera). Encoding is excluded (the issue's
-// >= 200 fps bar). Skips when ../shared/data is absent.
+// decode (VideoFileSource) + track (asm, dlib HOG detector) + solve (ICT-FaceKit) + render (jeeliz boy or
+// the Ready Player Me glTF avatar, 400x300, text overlay; optionally side by side with the camera).
+// Encoding is excluded. Skips when ../shared/data is absent.
 //
 //   bench_pipeline [--benchmark_min_time=20]
 //
 // Counters: fps (wall, whole pipeline), per-stage ms per frame (mean), cpu_ms (process CPU per frame:
-// llvmpipe draws on its own threads).
+// llvmpipe draws on its own threads); load_ms (reading the avatar) and view_ms (its renderer's set-up:
+// textures decoded, mesh uploaded), once.
 #include "data_paths.h"
 
 #include <capture/video_file_source.h>
@@ -35,16 +36,26 @@ double process_cpu_ms() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-// Args: clip (0 cap12_edit, 1 cap13_edit2), side by side.
+// Args: clip (0 cap12_edit, 1 cap13_edit2), side by side, avatar (0 jeeliz boy, 1 Ready Player Me glb).
 void BM_Pipeline(benchmark::State& state) {
   const char* clips[] = {"video/cap12_edit.webm", "video/cap13_edit2.webm"};
+  const char* avatars[] = {"meshes/jeeliz/boy", "avatars/rpm-brunette-t.glb"};
   const std::string clip = test::data_file(clips[state.range(0)]);
-  const std::string boy = test::data_file("meshes/jeeliz/boy");
-  if (clip.empty() || boy.empty()) {
-    state.SkipWithError("needs ../shared/data (video clips, meshes/jeeliz/boy); set TOONFACE_DATA");
+  const std::string avatar_path = test::data_file(avatars[state.range(2)]);
+  if (clip.empty() || avatar_path.empty()) {
+    state.SkipWithError("needs ../shared/data (video clips, the avatar); set TOONFACE_DATA");
     return;
   }
-  const Avatar avatar = load_named_avatar("boy", test::data_dir());
+  auto t_load = Clock::now();
+  const Avatar avatar = load_named_avatar(state.range(2) == 0 ? "boy" : avatar_path, test::data_dir());
+  state.counters["load_ms"] = ms_since(t_load);
+  {
+    ViewOptions options;
+    HeadlessGlContext context;
+    t_load = Clock::now();
+    AvatarView view(context, avatar, options);
+    state.counters["view_ms"] = ms_since(t_load);
+  }
   PipelineConfig config;
   config.view.side_by_side = state.range(1) != 0;
   config.render_always = true;  // as replay: decode + track + solve + render, no outputs
@@ -92,13 +103,16 @@ void BM_Pipeline(benchmark::State& state) {
   state.counters["render_ms"] = render / n;
   state.counters["cpu_ms"] = cpu / n;
   state.counters["tracked"] = double(tracked) / n;
-  state.SetLabel(std::string(clips[state.range(0)]) + (config.view.side_by_side ? " side-by-side" : ""));
+  state.SetLabel(std::string(clips[state.range(0)]) + (config.view.side_by_side ? " side-by-side" : "") + " " +
+                 avatar.name());
 }
 BENCHMARK(BM_Pipeline)
-    ->ArgNames({"clip", "side"})
-    ->Args({0, 0})
-    ->Args({0, 1})
-    ->Args({1, 0})
+    ->ArgNames({"clip", "side", "avatar"})
+    ->Args({0, 0, 0})
+    ->Args({0, 1, 0})
+    ->Args({1, 0, 0})
+    ->Args({0, 0, 1})
+    ->Args({1, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(10)
     ->UseRealTime();
