@@ -257,6 +257,47 @@ void read_nodes(const tinygltf::Model& model, const std::string& name, GltfScene
   }
 }
 
+// tinygltf hands an image's bufferView bytes to the loader without checking that the view fits its buffer:
+// checked here first, against the buffer's byteLength and, for a .glb's own buffer, the BIN chunk.
+void check_image_views(const nlohmann::json& j, const std::vector<std::uint8_t>& bytes, bool binary,
+                       const std::string& name) {
+  const auto images = j.find("images"), views = j.find("bufferViews"), buffers = j.find("buffers");
+  if (images == j.end() || !images->is_array()) return;
+  std::uint64_t bin = 0;
+  if (binary && bytes.size() >= 28) {
+    std::uint32_t json_length = 0, bin_length = 0;
+    std::memcpy(&json_length, bytes.data() + 12, 4);
+    const std::uint64_t at = 20 + std::uint64_t(json_length);
+    if (at + 8 <= bytes.size()) std::memcpy(&bin_length, bytes.data() + at, 4);
+    bin = std::min<std::uint64_t>(bin_length, bytes.size() - std::min<std::uint64_t>(bytes.size(), at + 8));
+  }
+  auto number = [](const nlohmann::json& o, const char* key) -> std::int64_t {
+    const auto it = o.find(key);
+    return it != o.end() && it->is_number_integer() ? it->get<std::int64_t>() : 0;
+  };
+  for (std::size_t i = 0; i < images->size(); ++i) {
+    const nlohmann::json& im = (*images)[i];
+    if (!im.is_object() || !im.contains("bufferView")) continue;
+    const std::string what = name + ": image " + std::to_string(i) + "'s bufferView";
+    const std::int64_t v = number(im, "bufferView");
+    if (views == j.end() || !views->is_array() || v < 0 || std::size_t(v) >= views->size() ||
+        !(*views)[std::size_t(v)].is_object())
+      throw std::runtime_error(what + " does not exist");
+    const nlohmann::json& view = (*views)[std::size_t(v)];
+    const std::int64_t b = number(view, "buffer"), offset = number(view, "byteOffset"),
+                       length = number(view, "byteLength");
+    if (buffers == j.end() || !buffers->is_array() || b < 0 || std::size_t(b) >= buffers->size() ||
+        !(*buffers)[std::size_t(b)].is_object())
+      throw std::runtime_error(what + " names a buffer that does not exist");
+    const nlohmann::json& buffer = (*buffers)[std::size_t(b)];
+    std::int64_t size = number(buffer, "byteLength");
+    if (binary && b == 0 && !buffer.contains("uri")) size = std::min<std::int64_t>(size, std::int64_t(bin));
+    if (offset < 0 || length < 0 || offset > size || length > size - offset)
+      throw std::runtime_error(what + " (bytes " + std::to_string(offset) + " + " + std::to_string(length) +
+                               ") is past its buffer (" + std::to_string(size) + " bytes)");
+  }
+}
+
 }  // namespace
 
 bool gltf_extension_supported(const std::string& e) {
@@ -281,6 +322,8 @@ GltfScene load_gltf_scene(const std::vector<std::uint8_t>& bytes, const std::str
           // gltfpack -cz and -ce khr write it with a vertex codec newer than Debian's libmeshoptimizer.
           (e == "KHR_meshopt_compression" ? " (gltfpack -cc writes EXT_meshopt_compression, which it does)"
                                           : ""));
+
+  check_image_views(json, bytes, binary, name);
 
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;

@@ -169,6 +169,12 @@ TEST(GltfScene, BrokenFilesGiveOneLineErrorsNamingThePart) {
   }
   {
     QuadFile f;
+    f.gltf["images"] = {{{"bufferView", 4}, {"mimeType", "image/png"}}};
+    f.gltf["bufferViews"][4]["byteOffset"] = 80;  // 80 + 12 is past the 88-byte buffer
+    EXPECT_NE(load_error(f.bytes()).find("image 0's bufferView"), std::string::npos) << load_error(f.bytes());
+  }
+  {
+    QuadFile f;
     f.gltf["meshes"][0]["primitives"][0]["mode"] = 1;  // lines only: nothing to draw
     EXPECT_NE(load_error(f.bytes()).find("no triangle mesh"), std::string::npos) << load_error(f.bytes());
   }
