@@ -1,5 +1,6 @@
 #include <avatar/gltf_pose.h>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -39,9 +40,14 @@ Eigen::Matrix3d gltf_head_rotation(double yaw, double pitch, double roll) {
       .toRotationMatrix();
 }
 
-GltfPoser::GltfPoser(const GltfScene& scene, double neck_share) : scene_(scene), neck_share_(neck_share) {
+GltfPoser::GltfPoser(const GltfScene& scene, double neck_share, double arms_down_deg)
+    : scene_(scene), neck_share_(neck_share), arms_down_deg_(arms_down_deg) {
   if (!(neck_share >= 0.0 && neck_share <= 1.0))
     throw std::invalid_argument("neck share " + std::to_string(neck_share) + " is not in [0, 1]");
+  if (!(arms_down_deg >= 0.0 && arms_down_deg <= 90.0))
+    throw std::invalid_argument("arms down " + std::to_string(arms_down_deg) + " is not in [0, 90] degrees");
+  left_arm_ = arm_turn(scene.bones.left_upper_arm);
+  right_arm_ = arm_turn(scene.bones.right_upper_arm);
   worlds_.resize(scene.nodes.size());
   for (std::size_t i = 0; i < scene.nodes.size(); ++i) worlds_[i] = scene.nodes[i].world;
   positions_.resize(scene.primitives.size());
@@ -52,10 +58,28 @@ GltfPoser::GltfPoser(const GltfScene& scene, double neck_share) : scene_(scene),
   pose({}, Eigen::Matrix3d::Identity());
 }
 
+Eigen::Matrix3d GltfPoser::arm_turn(int bone) const {
+  // The arm's direction: from the upper arm bone to its first child (the forearm), at rest.
+  if (bone < 0 || arms_down_deg_ <= 0.0) return Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d from = scene_.nodes[std::size_t(bone)].world.topRightCorner<3, 1>();
+  for (std::size_t c = 0; c < scene_.nodes.size(); ++c) {
+    if (scene_.nodes[c].parent != bone) continue;
+    const Eigen::Vector3d d = scene_.nodes[c].world.topRightCorner<3, 1>() - from;
+    const double side = std::abs(d.x()), elevation = std::atan2(d.y(), side);
+    if (!(side > 0.0) || std::abs(elevation) > 30.0 * M_PI / 180.0) break;  // not a T-pose arm
+    // About +Z (the avatar faces +Z): negative turns +X down, positive turns -X down.
+    const double angle = (arms_down_deg_ * M_PI / 180.0 + elevation) * (d.x() > 0 ? -1.0 : 1.0);
+    return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  }
+  return Eigen::Matrix3d::Identity();
+}
+
 void GltfPoser::update_worlds(const Eigen::Matrix3d& neck, const Eigen::Matrix3d& head) {
   for (int i : scene_.node_order) {
     const GltfNode& n = scene_.nodes[std::size_t(i)];
     Eigen::Matrix4d local = n.local;
+    if (i == scene_.bones.left_upper_arm) local = turned_local(local, n.world, left_arm_);
+    if (i == scene_.bones.right_upper_arm) local = turned_local(local, n.world, right_arm_);
     if (i == scene_.bones.neck) local = turned_local(local, n.world, neck);
     if (i == scene_.bones.head) local = turned_local(local, n.world, head);
     worlds_[std::size_t(i)] = n.parent >= 0 ? worlds_[std::size_t(n.parent)] * local : local;
@@ -121,7 +145,7 @@ Eigen::AlignedBox3d GltfPoser::head_box() const {
   Eigen::AlignedBox3d box;
   const int head = scene_.bones.head;
   if (head < 0) return box;
-  GltfPoser rest(scene_, neck_share_);
+  GltfPoser rest(scene_, neck_share_, arms_down_deg_);
   for (std::size_t k = 0; k < scene_.primitives.size(); ++k) {
     const GltfPrimitive& p = scene_.primitives[k];
     const GltfNode& node = scene_.nodes[std::size_t(p.node)];

@@ -120,6 +120,8 @@ nlohmann::json gltf_scene_report(const GltfScene& scene, const GltfDriveMap& dri
             {"neck", node_name(scene, scene.bones.neck)},
             {"left_eye", node_name(scene, scene.bones.left_eye)},
             {"right_eye", node_name(scene, scene.bones.right_eye)},
+            {"left_upper_arm", node_name(scene, scene.bones.left_upper_arm)},
+            {"right_upper_arm", node_name(scene, scene.bones.right_upper_arm)},
             {"source", scene.bones.source}}},
           {"expressions", expressions},
           {"look_at", scene.look_at_type},

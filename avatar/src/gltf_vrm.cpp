@@ -76,6 +76,8 @@ void read_vrm1(const json& vrm, GltfScene& scene) {
   scene.bones.neck = node_index(member(bones, "neck"), scene);
   scene.bones.left_eye = node_index(member(bones, "leftEye"), scene);
   scene.bones.right_eye = node_index(member(bones, "rightEye"), scene);
+  scene.bones.left_upper_arm = node_index(member(bones, "leftUpperArm"), scene);
+  scene.bones.right_upper_arm = node_index(member(bones, "rightUpperArm"), scene);
   scene.bones.source = "VRMC_vrm";
   scene.look_at_type = string_of(member(vrm, "lookAt"), "type");
   const json& expressions = member(vrm, "expressions");
@@ -133,6 +135,8 @@ void read_vrm0(const json& vrm, GltfScene& scene) {
       if (bone == "neck") scene.bones.neck = node;
       if (bone == "leftEye") scene.bones.left_eye = node;
       if (bone == "rightEye") scene.bones.right_eye = node;
+      if (bone == "leftUpperArm") scene.bones.left_upper_arm = node;
+      if (bone == "rightUpperArm") scene.bones.right_upper_arm = node;
     }
   scene.bones.source = "VRM";
   const std::string look = lower(string_of(member(vrm, "firstPerson"), "lookAtTypeName"));
@@ -216,11 +220,17 @@ void read_vrm(const json& j, GltfScene& scene) {
   // Plain glTF (Ready Player Me, Avaturn, Blender): the bones by their usual names.
   for (std::size_t i = 0; i < scene.nodes.size(); ++i) {
     const std::string n = lower(scene.nodes[i].name);
-    int* slot = n == "head"                                       ? &scene.bones.head
-                : n == "neck"                                     ? &scene.bones.neck
-                : n == "lefteye" || n == "eye_l" || n == "eye.l"  ? &scene.bones.left_eye
-                : n == "righteye" || n == "eye_r" || n == "eye.r" ? &scene.bones.right_eye
-                                                                  : nullptr;
+    // Mixamo-style names ("mixamorig:LeftArm") count without their prefix.
+    const std::string b = n.substr(n.find(':') == std::string::npos ? 0 : n.find(':') + 1);
+    int* slot = b == "head"                                       ? &scene.bones.head
+                : b == "neck"                                     ? &scene.bones.neck
+                : b == "lefteye" || b == "eye_l" || b == "eye.l"  ? &scene.bones.left_eye
+                : b == "righteye" || b == "eye_r" || b == "eye.r" ? &scene.bones.right_eye
+                : b == "leftarm" || b == "leftupperarm" || b == "upperarm_l" || b == "upperarm.l"
+                    ? &scene.bones.left_upper_arm
+                : b == "rightarm" || b == "rightupperarm" || b == "upperarm_r" || b == "upperarm.r"
+                    ? &scene.bones.right_upper_arm
+                    : nullptr;
     if (slot && *slot < 0) *slot = static_cast<int>(i);
   }
   if (scene.bones.head >= 0) scene.bones.source = "names";

@@ -68,7 +68,7 @@ Framing parse_framing(const std::string& name) {
 }
 
 GltfRenderer::GltfRenderer(GlContext& context, const GltfScene& scene, const GltfRenderOptions& options)
-    : scene_(scene), options_(options), poser_(scene, options.neck_share) {
+    : scene_(scene), options_(options), poser_(scene, options.neck_share, options.arms_down_deg) {
   check_render_options(options.render);
   mesh_ = std::make_unique<BackEndMesh>();
   BackEndMesh& mesh = *mesh_;

@@ -360,3 +360,30 @@ TEST(GltfImages, DecodesTheAvatarsJpegsAndPngsAWebpAndRefusesJunk) {
   }
   EXPECT_GE(large, 10);
 }
+
+TEST(GltfPoser, ATPosesArmsAreLoweredAndItsHeadStays) {
+  TOONFACE_REQUIRE_DATA("avatars/rpm-brunette-t.glb");
+  const GltfScene s = load_gltf_scene(test::data_file("avatars/rpm-brunette-t.glb"));
+  ASSERT_GE(s.bones.left_upper_arm, 0);
+  ASSERT_GE(s.bones.right_upper_arm, 0);
+  const GltfPoser t_pose(s), lowered(s, 0.5, 70);
+  auto hand = [&](const GltfPoser& p, const char* name) -> Eigen::Vector3d {
+    for (std::size_t i = 0; i < s.nodes.size(); ++i)
+      if (s.nodes[i].name == name) return p.node_worlds()[i].topRightCorner<3, 1>();
+    ADD_FAILURE() << "no node " << name;
+    return Eigen::Vector3d::Zero();
+  };
+  for (const char* name : {"LeftHand", "RightHand"}) {
+    const Eigen::Vector3d a = hand(t_pose, name), b = hand(lowered, name);
+    const Eigen::Vector3d shoulder =
+        s.nodes[size_t(name[0] == 'L' ? s.bones.left_upper_arm : s.bones.right_upper_arm)]
+            .world.topRightCorner<3, 1>();
+    // 70 degrees below the shoulder, the arm's length kept, on the same side.
+    const Eigen::Vector3d d = b - shoulder;
+    EXPECT_NEAR(std::atan2(-d.y(), std::abs(d.x())) * 180 / M_PI, 70, 3) << name;
+    EXPECT_NEAR(d.norm(), (a - shoulder).norm(), 1e-6) << name;
+    EXPECT_GT(d.x() * (a - shoulder).x(), 0) << name;
+  }
+  EXPECT_LT((t_pose.node_worlds()[size_t(s.bones.head)] - lowered.node_worlds()[size_t(s.bones.head)]).norm(),
+            1e-9);
+}

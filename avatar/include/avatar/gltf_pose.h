@@ -29,8 +29,11 @@ Eigen::Matrix3d gltf_head_rotation(double yaw, double pitch, double roll);
 /// rotation they are the avatar's rest pose; a vertex with no skin weight follows its node.
 class GltfPoser {
  public:
-  /// \throw std::invalid_argument if neck_share is outside [0, 1].
-  explicit GltfPoser(const GltfScene& scene, double neck_share = 0.5);
+  /// \brief \p arms_down_deg > 0 lowers the arms of a T-pose (upper arm bones within 30 degrees of
+  /// horizontal) to that many degrees below horizontal, about the avatar's forward axis, as VTuber apps
+  /// show a T-posed avatar; arms already down are left as they are.
+  /// \throw std::invalid_argument if neck_share is outside [0, 1] or arms_down_deg outside [0, 90].
+  explicit GltfPoser(const GltfScene& scene, double neck_share = 0.5, double arms_down_deg = 0.0);
 
   /// \brief Poses the avatar. \p mesh_weights: per mesh, one weight per morph target (a shorter or
   /// missing vector means zeros). \p head_rotation: see gltf_head_rotation(); ignored without a head bone.
@@ -50,9 +53,12 @@ class GltfPoser {
 
  private:
   void update_worlds(const Eigen::Matrix3d& neck, const Eigen::Matrix3d& head);
+  Eigen::Matrix3d arm_turn(int bone) const;
 
   const GltfScene& scene_;
   double neck_share_;
+  double arms_down_deg_;
+  Eigen::Matrix3d left_arm_ = Eigen::Matrix3d::Identity(), right_arm_ = Eigen::Matrix3d::Identity();
   bool neck_carries_head_ = false;  // the head bone is below the neck bone: the turn is shared
   std::vector<Eigen::Matrix4d> worlds_;
   std::vector<std::vector<Eigen::Matrix4d>> joints_;  // per skin: joint world * inverse bind, this pose

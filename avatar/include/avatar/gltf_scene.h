@@ -91,6 +91,8 @@ struct HumanoidBones {
   int neck = -1;
   int left_eye = -1;
   int right_eye = -1;
+  int left_upper_arm = -1;  ///< for lowering a T-pose's arms
+  int right_upper_arm = -1;
   std::string source;  ///< "VRMC_vrm", "VRM" (0.x), "names" (Head, Neck, LeftEye, RightEye) or ""
 };
 

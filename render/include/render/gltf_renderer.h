@@ -42,6 +42,8 @@ struct GltfRenderOptions {
   /// another renderer's unlit view.
   bool unlit = false;
   double neck_share = 0.5;  ///< of the head rotation turned on the neck bone (GltfPoser), 0..1
+  /// A T-pose's arms lowered this far below horizontal (GltfPoser); 0 keeps the file's pose.
+  double arms_down_deg = 70;
 };
 
 /// \brief A pinhole camera in the avatar's world (glTF: metres, +Y up), as three.js's VIEW.json says.
