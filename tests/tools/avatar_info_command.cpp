@@ -156,3 +156,25 @@ TEST(AvatarInfoCommand, BadFramingAndBackgroundAreOneLineErrors) {
     EXPECT_NE(r.output.find(std::string(bad).substr(2, 6)), std::string::npos) << r.output;
   }
 }
+
+TEST(AvatarInfoCommand, AnAvatarWithoutShapesAndABrokenTexturePlaysWithTwoWarnings) {
+  // One textured triangle, no morph targets, and an image that is not one.
+  const fs::path dir = fs::temp_directory_path() / "replay_plain_gltf";
+  fs::create_directories(dir);
+  const std::string gltf = (dir / "plain.gltf").string();
+  std::ofstream(gltf) << R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+    "nodes": [{"name": "Head", "mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]}],
+    "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+    "textures": [{"source": 0}],
+    "images": [{"uri": "data:image/png;base64,bm90IGFuIGltYWdl"}],
+    "buffers": [{"byteLength": 60, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/AAAAAAAAAAAAAIA/"}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}]})";
+  const std::string clip = toonface::test::source_file("recordings/synthetic_human.mp4");
+  const auto r = run_toonface("replay " + clip + " --headless --avatar " + gltf, "EGL_PLATFORM=surfaceless");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("drawn without it"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("only its head will move"), std::string::npos) << r.output;
+}

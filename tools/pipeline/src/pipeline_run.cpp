@@ -41,6 +41,11 @@ PipelineRun::PipelineRun(std::string label, const PipelineConfig& config, const 
                   : std::make_unique<AvatarView>(avatar_, view);
   for (const std::string& w : view_->warnings())
     std::fprintf(stderr, "%s: warning: %s\n", label_.c_str(), w.c_str());
+  if (avatar.gltf && avatar.gltf_map.mode == GltfDriveMode::pose && avatar.gltf_map.user_map.empty())
+    std::fprintf(stderr,
+                 "%s: warning: %s has no ARKit blendshapes and no VRM expressions: only its head will move "
+                 "(`toonface avatar-info %s` lists what it has)\n",
+                 label_.c_str(), avatar.name().c_str(), avatar.gltf->path.c_str());
   if (stream.camera) {
     const BlendshapeRig face_rig = load_face_rig(data);
     face_rig_name_ = face_rig.name;
