@@ -210,8 +210,64 @@ std::vector<std::string> target_names(const json& j, std::size_t mesh) {
   return out;
 }
 
+Eigen::Vector3d rgb_of(const json& j, const char* key, const Eigen::Vector3d& fallback) {
+  const json& v = member(j, key);
+  if (!v.is_array() || v.size() < 3) return fallback;
+  Eigen::Vector3d c;
+  for (int k = 0; k < 3; ++k)
+    c[k] = v[std::size_t(k)].is_number() ? v[std::size_t(k)].get<double>() : fallback[k];
+  return c.allFinite() ? c : fallback;
+}
+
+// VRM 1.0: each material's VRMC_materials_mtoon (defaults as the specification's).
+void read_mtoon1(const json& j, GltfScene& scene) {
+  const json& materials = member(j, "materials");
+  if (!materials.is_array()) return;
+  for (std::size_t i = 0; i < materials.size() && i < scene.materials.size(); ++i) {
+    const json& m = member(member(materials[i], "extensions"), "VRMC_materials_mtoon");
+    if (!m.is_object()) continue;
+    GltfMtoon& out = scene.materials[i].mtoon_shading;
+    scene.materials[i].mtoon = true;
+    out.shade_color = rgb_of(m, "shadeColorFactor", {0, 0, 0});
+    const double toony = double_of(m, "shadingToonyFactor", 0.9),
+                 shift = double_of(m, "shadingShiftFactor", 0.0);
+    out.shade_lo = -1.0 + toony - shift, out.shade_hi = 1.0 - toony - shift;
+    const std::string mode = string_of(m, "outlineWidthMode", "none");
+    out.outline_width = mode == "none" ? 0.0 : std::max(double_of(m, "outlineWidthFactor", 0.0), 0.0);
+    out.outline_screen = mode == "screenCoordinates";
+    out.outline_color = rgb_of(m, "outlineColorFactor", {0, 0, 0});
+  }
+}
+
+// VRM 0.x: materialProperties by material name (MToon 0.x's shading: linearstep(shift, lerp(1, shift,
+// toony), n.l)); _OutlineWidth is in centimetres (world) or percent of the screen.
+void read_mtoon0(const json& vrm, GltfScene& scene) {
+  const json& props = member(vrm, "materialProperties");
+  if (!props.is_array()) return;
+  for (const json& p : props) {
+    if (lower(string_of(p, "shader")).find("mtoon") == std::string::npos) continue;
+    const std::string name = string_of(p, "name");
+    for (GltfMaterial& material : scene.materials) {
+      if (material.name != name) continue;
+      const json& f = member(p, "floatProperties");
+      const json& v = member(p, "vectorProperties");
+      GltfMtoon& out = material.mtoon_shading;
+      material.mtoon = true;
+      out.shade_color = rgb_of(v, "_ShadeColor", {0.97, 0.81, 0.86});
+      const double toony = double_of(f, "_ShadeToony", 0.9), shift = double_of(f, "_ShadeShift", 0.0);
+      out.shade_lo = shift, out.shade_hi = shift + (1.0 - toony) * (1.0 - shift);
+      const int mode = int_of(f, "_OutlineWidthMode", 0);
+      out.outline_width = mode == 0 ? 0.0 : std::max(double_of(f, "_OutlineWidth", 0.0), 0.0) * 0.01;
+      out.outline_screen = mode == 2;
+      out.outline_color = rgb_of(v, "_OutlineColor", {0, 0, 0});
+    }
+  }
+}
+
 void read_vrm(const json& j, GltfScene& scene) {
   const json& extensions = member(j, "extensions");
+  read_mtoon1(j, scene);
+  if (const json& vrm0 = member(extensions, "VRM"); vrm0.is_object()) read_mtoon0(vrm0, scene);
   if (const json& vrm1 = member(extensions, "VRMC_vrm"); vrm1.is_object())
     read_vrm1(vrm1, scene);
   else if (const json& vrm0 = member(extensions, "VRM"); vrm0.is_object())

@@ -64,18 +64,25 @@ cv::Rect screen_box(const Eigen::Matrix4f& clip_from_model, const Eigen::Vector3
 
 }  // namespace
 
-void ink_outline(cv::Mat& image, RenderBackEnd& back_end, const RenderOptions& options,
+InkStyle default_ink(const RenderOptions& options) {
+  InkStyle ink;
+  ink.radius_px = options.outline_px * options.height / 300.f;
+  return ink;
+}
+
+void ink_outline(cv::Mat& image, RenderBackEnd& back_end, const InkStyle& ink,
                  const Eigen::Matrix4f& clip_from_model, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
                  float near, float far, float threshold) {
-  const float radius = options.outline_px * options.height / 300.f;
+  const float radius = ink.radius_px;
   const cv::Rect box =
-      screen_box(clip_from_model, lo, hi, options.width, options.height, int(std::ceil(radius)) + 2);
+      screen_box(clip_from_model, lo, hi, image.cols, image.rows, int(std::ceil(radius)) + 2);
   if (!(radius > 0) || box.area() <= 0) return;
   DepthEdgeParams params;
   params.near = near;
   params.far = far;
   params.threshold = threshold;
   params.radius_px = radius;
+  params.ink = ink.bgr;
   ink_depth_edges(image, back_end.read_depth(box), box, params);
 }
 

@@ -24,10 +24,18 @@ std::unique_ptr<RenderBackEnd> make_back_end(GlContext& context, const BackEndMe
 /// (the winding flips with it).
 Eigen::Matrix4f flipped_perspective(double fov_y_deg, double aspect, double near, double far);
 
+/// \brief The ink line: its width in pixels and colour (BGR).
+struct InkStyle {
+  float radius_px = 2;
+  cv::Vec3b bgr{20, 18, 28};
+};
+
+/// \brief Our default ink line for \p options: options.outline_px at height 300, scaled to the height.
+InkStyle default_ink(const RenderOptions& options);
+
 /// \brief Inks the depth jumps larger than \p threshold (view units) of the back end's last draw into
-/// \p image, within the screen box of the model box [lo, hi] (outline width options.outline_px at height
-/// 300, scaled).
-void ink_outline(cv::Mat& image, RenderBackEnd& back_end, const RenderOptions& options,
+/// \p image, within the screen box of the model box [lo, hi].
+void ink_outline(cv::Mat& image, RenderBackEnd& back_end, const InkStyle& ink,
                  const Eigen::Matrix4f& clip_from_model, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
                  float near, float far, float threshold);
 

@@ -159,6 +159,11 @@ void GlBackEnd::use_material(int material, const ToonShading& shading) const {
   glUniform1i(gl::uniform(toon_program_, "masked"), m.alpha_mode == AlphaMode::mask && textured);
   glUniform1f(gl::uniform(toon_program_, "cutoff"), m.alpha_cutoff);
   glUniform1i(gl::uniform(toon_program_, "double_sided"), m.double_sided);
+  glUniform1i(gl::uniform(toon_program_, "mtoon"), m.mtoon);
+  glUniform3f(gl::uniform(toon_program_, "shade_color"), m.shade_color[0], m.shade_color[1],
+              m.shade_color[2]);
+  glUniform1f(gl::uniform(toon_program_, "shade_lo"), m.shade_lo);
+  glUniform1f(gl::uniform(toon_program_, "shade_hi"), m.shade_hi);
   if (m.double_sided)
     glDisable(GL_CULL_FACE);
   else

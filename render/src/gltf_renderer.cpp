@@ -41,8 +41,15 @@ BackEndMaterial back_end_material(const GltfMaterial& m, const std::vector<int>&
                                                           : AlphaMode::opaque;
   out.alpha_cutoff = float(m.alpha_cutoff);
   out.double_sided = m.double_sided;
-  // MToon's lit colour is its base colour with a soft shade: unlit is the closer of our two looks.
-  out.unlit = m.unlit;
+  // MToon files carry KHR_materials_unlit as a fallback for viewers without MToon: MToon wins.
+  out.unlit = m.unlit && !m.mtoon;
+  out.mtoon = m.mtoon;
+  if (m.mtoon) {
+    const GltfMtoon& t = m.mtoon_shading;
+    out.shade_color = {srgb(t.shade_color[0]), srgb(t.shade_color[1]), srgb(t.shade_color[2])};
+    out.shade_lo = float(t.shade_lo);
+    out.shade_hi = float(t.shade_hi);
+  }
   out.emissive = {srgb(m.emissive[0]), srgb(m.emissive[1]), srgb(m.emissive[2])};
   return out;
 }
@@ -119,6 +126,19 @@ GltfRenderer::GltfRenderer(GlContext& context, const GltfScene& scene, const Glt
   uv_scale_.resize(scene.materials.size());
   update_uvs(nullptr, true);
   frame_camera();
+  // MToon outlines: world widths in pixels at the head's distance, screen widths of the image's height.
+  const double focal_px = 0.5 * camera_.height / std::tan(camera_.fov_y_deg * M_PI / 360.0);
+  const double distance = (camera_.eye - camera_.target).norm();
+  for (const GltfMaterial& m : scene.materials) {
+    const GltfMtoon& mt = m.mtoon_shading;
+    if (!m.mtoon || !(mt.outline_width > 0)) continue;
+    const double px =
+        mt.outline_screen ? mt.outline_width * camera_.height : mt.outline_width * focal_px / distance;
+    if (float(px) <= mtoon_ink_px_) continue;
+    mtoon_ink_px_ = float(std::clamp(px, 0.5, 6.0));
+    for (int k = 0; k < 3; ++k)
+      mtoon_ink_bgr_[2 - k] = std::uint8_t(255.f * srgb(mt.outline_color[k]) + 0.5f);
+  }
   backend_ = make_back_end(context, mesh, options.render);
   backend_->set_uvs(mesh.uvs);
 }
@@ -264,9 +284,12 @@ cv::Mat GltfRenderer::render(const std::vector<Eigen::VectorXd>& mesh_weights, c
 
   start = Clock::now();
   cv::Mat image = backend_->read_color();
-  if (options_.toon && options_.render.outline)
-    ink_outline(image, *backend_, options_.render, projection_ * mv, lo, hi, float(camera_.near),
-                float(camera_.far), 0.03f * head_height_);
+  // Our ink with --toon; else the widest MToon outline, approximated by the same depth-edge ink.
+  InkStyle ink = default_ink(options_.render);
+  if (!options_.toon) ink.radius_px = mtoon_ink_px_, ink.bgr = mtoon_ink_bgr_;
+  if (ink.radius_px > 0 && options_.render.outline)
+    ink_outline(image, *backend_, ink, projection_ * mv, lo, hi, float(camera_.near), float(camera_.far),
+                0.03f * head_height_);
   timings_.readback_ms = ms_since(start);
   return image;
 }

@@ -25,6 +25,11 @@ struct BackEndMaterial {
   bool double_sided = false;  ///< back faces drawn too, with the normal flipped
   bool unlit = false;         ///< albedo as it is (KHR_materials_unlit)
   cv::Vec3f emissive{0, 0, 0};
+  /// MToon (unless the shading is toon): mix(shade_color * texel, albedo, linearstep(shade_lo, shade_hi,
+  /// n.l)).
+  bool mtoon = false;
+  cv::Vec3f shade_color{0, 0, 0};  ///< sRGB
+  float shade_lo = -0.1f, shade_hi = 0.1f;
 };
 
 /// \brief The mesh as a back end draws it, fixed for the back end's life.

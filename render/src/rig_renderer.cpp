@@ -180,7 +180,7 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& po
   start = Clock::now();
   cv::Mat image = backend_->read_color();
   if (options_.outline)
-    ink_outline(image, *backend_, options_, projection * mv, box_min_, box_max_, near_, far_,
+    ink_outline(image, *backend_, default_ink(options_), projection * mv, box_min_, box_max_, near_, far_,
                 0.03f * head_height_);
   timings_.readback_ms = ms_since(start);
   return image;

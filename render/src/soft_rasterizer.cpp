@@ -172,9 +172,10 @@ void SoftRasterizer::raster_band(Band& band) {
   auto masked = [&](int px, float z, float* depth, std::int32_t* ids, int py) {
     if (!(z < depth[px] && z >= 0.f)) return false;
     const Planes& p = band.planes[size_t(id - 1)];
-    float rgba[4];
-    if (!surface_rgba(id - 1, p, (px + 0.5f) * sx - 1.f, (py + 0.5f) * sy - 1.f, rgba)) return false;
-    if (rgba[3] < mesh_.materials[size_t(triangle_material_[size_t(id - 1)])].alpha_cutoff) return false;
+    float texel[4];
+    if (!surface_texel(id - 1, p, (px + 0.5f) * sx - 1.f, (py + 0.5f) * sy - 1.f, texel)) return false;
+    const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(id - 1)])];
+    if (m.base_color[3] * texel[3] < m.alpha_cutoff) return false;
     depth[px] = z;
     ids[px] = id;
     return true;

@@ -92,13 +92,15 @@ class SoftRasterizer final : public RenderBackEnd {
   void set_texel_uvs(const std::vector<float>& uvs);
   void sample(int texture, float u, float v, float lod_rho, float rgba[4]) const;
   void setup_planes(int triangle, Band& band) const;
-  // The material's colour and alpha at a pixel of triangle (planes set up): false when degenerate.
-  bool surface_rgba(int triangle, const Planes& p, float ndc_x, float ndc_y, float rgba[4]) const;
+  // The material's texel (RGBA, 1 without a texture) at a pixel of triangle (planes set up): false when
+  // degenerate.
+  bool surface_texel(int triangle, const Planes& p, float ndc_x, float ndc_y, float rgba[4]) const;
   // A pixel of triangle shaded from scratch (the scalar path, blended triangles): false when degenerate.
   bool shade_pixel(int triangle, const Planes& p, int x, int y, const ToonShading& shading,
                    float rgba[4]) const;
-  // The lit colour of albedo by the material and shading mode (ramp values as toon_shaders.h).
-  void light(const BackEndMaterial& m, const ToonShading& shading, const float* albedo, float ndl, float lit,
+  // The lit colour of the texel (or the untextured colour) by the material and shading mode (ramp values
+  // as toon_shaders.h).
+  void light(const BackEndMaterial& m, const ToonShading& shading, const float* texel, float ndl, float lit,
              float high, float spec, float rim, float rgb[3]) const;
   void shade_band(cv::Mat& bgr, const ToonShading& shading, Band& band) const;
   void shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Band& band) const;

@@ -208,43 +208,49 @@ Terms toon_terms(const float* L, const float* da, const float* db, const Eigen::
 
 }  // namespace
 
-bool SoftRasterizer::surface_rgba(int triangle, const Planes& p, float ndc_x, float ndc_y,
-                                  float rgba[4]) const {
+bool SoftRasterizer::surface_texel(int triangle, const Planes& p, float ndc_x, float ndc_y,
+                                   float rgba[4]) const {
   const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(triangle)])];
   const float sx = 2.f / width_, sy = 2.f / height_;
   const float l0 = p.k[0] + p.a[0] * ndc_x + p.b[0] * ndc_y;
   const float lx = l0 + p.a[0] * sx, ly = l0 + p.b[0] * sy;
   if (l0 == 0.f || lx == 0.f || ly == 0.f) return false;
-  for (int c = 0; c < 4; ++c) rgba[c] = m.base_color[c];
+  for (int c = 0; c < 4; ++c) rgba[c] = 1.f;
   if (m.texture < 0 || !uvs_ || textures_[size_t(m.texture)].empty()) return true;
   const float l7 = p.k[7] + p.a[7] * ndc_x + p.b[7] * ndc_y, l8 = p.k[8] + p.a[8] * ndc_x + p.b[8] * ndc_y;
   const float i0 = 1.f / l0, ix = 1.f / lx, iy = 1.f / ly;
   const float u = l7 * i0, v = l8 * i0;
   const float dux = (l7 + p.a[7] * sx) * ix - u, dvx = (l8 + p.a[8] * sx) * ix - v;
   const float duy = (l7 + p.b[7] * sy) * iy - u, dvy = (l8 + p.b[8] * sy) * iy - v;
-  float texel[4];
-  sample(m.texture, u, v, std::sqrt(std::max(dux * dux + dvx * dvx, duy * duy + dvy * dvy)), texel);
-  for (int c = 0; c < 4; ++c) rgba[c] *= texel[c];
+  sample(m.texture, u, v, std::sqrt(std::max(dux * dux + dvx * dvx, duy * duy + dvy * dvy)), rgba);
   return true;
 }
 
-void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* albedo,
+void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* texel,
                            float ndl, float lit, float high, float spec, float rim, float rgb[3]) const {
   static constexpr float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
+  const float mtoon =
+      m.mtoon && !shading.toon && !m.unlit
+          ? std::clamp((ndl - m.shade_lo) / std::max(m.shade_hi - m.shade_lo, 1e-4f), 0.f, 1.f)
+          : 0.f;
   for (int k = 0; k < 3; ++k) {
+    const float albedo = m.base_color[k] * texel[k];
     float col;
     if (m.unlit) {
-      col = albedo[k];
+      col = albedo;
     } else if (shading.toon) {
       // The toon ramp of the fragment shader.
-      const float shadow = albedo[k] * shadow_tint[k];
-      col = shadow + (albedo[k] - shadow) * lit;
-      const float bright = std::min(albedo[k] * 1.05f + 0.025f, 1.f);
+      const float shadow = albedo * shadow_tint[k];
+      col = shadow + (albedo - shadow) * lit;
+      const float bright = std::min(albedo * 1.05f + 0.025f, 1.f);
       col += (bright - col) * (0.5f * high);
       col += 0.10f * spec * lit;
       col += (col * 0.85f + 0.15f - col) * (0.25f * rim * lit);
+    } else if (m.mtoon) {
+      const float shade = m.shade_color[k] * texel[k];
+      col = shade + (albedo - shade) * mtoon;
     } else {
-      col = albedo[k] * (shading.ambient + (1.f - shading.ambient) * std::max(ndl, 0.f));
+      col = albedo * (shading.ambient + (1.f - shading.ambient) * std::max(ndl, 0.f));
     }
     rgb[k] = col + m.emissive[k];
   }
@@ -262,15 +268,15 @@ bool SoftRasterizer::shade_pixel(int triangle, const Planes& p, int x, int y, co
     da[k] = p.a[k] * sx;
     db[k] = p.b[k] * sy;
   }
-  float albedo[4];
-  if (!surface_rgba(triangle, p, ndc_x, ndc_y, albedo)) return false;
+  float texel[4];
+  if (!surface_texel(triangle, p, ndc_x, ndc_y, texel)) return false;
   if (m.texture < 0)
-    for (int k = 0; k < 3; ++k) albedo[k] *= shading.base_color[k];
+    for (int k = 0; k < 3; ++k) texel[k] = shading.base_color[k];
   const Terms f = toon_terms(L, da, db, shading.light, m.double_sided);
   const float lit = ramp_band(f.ndl, f.fw_ndl, 0.02f), high = ramp_band(f.ndl, f.fw_ndl, 0.8f);
   const float spec = ramp_band(f.spec, f.fw_spec, 0.985f), rim = ramp_band(f.rim, f.fw_rim, 0.88f);
-  light(m, shading, albedo, f.ndl, lit, high, spec, rim, rgba);
-  rgba[3] = albedo[3];
+  light(m, shading, texel, f.ndl, lit, high, spec, rim, rgba);
+  rgba[3] = m.base_color[3] * texel[3];
   return true;
 }
 
@@ -433,16 +439,13 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Ba
       if (l0 == 0.f || l0 + A(0)[i] == 0.f || l0 + B(0)[i] == 0.f) continue;  // as the scalar path
       const int x = xs[size_t(i)];
       const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(ids[x] - 1)])];
-      float albedo[4] = {m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3]};
-      if (m.texture >= 0 && has_uvs && !textures_[size_t(m.texture)].empty()) {
-        float texel[4];
+      float texel[4] = {1.f, 1.f, 1.f, 1.f};
+      if (m.texture >= 0 && has_uvs && !textures_[size_t(m.texture)].empty())
         sample(m.texture, out_u[i], out_v[i], out_rho[i], texel);
-        for (int c = 0; c < 3; ++c) albedo[c] *= texel[c];
-      } else if (m.texture < 0) {
-        for (int c = 0; c < 3; ++c) albedo[c] *= shading.base_color[c];
-      }
+      else if (m.texture < 0)
+        for (int c = 0; c < 3; ++c) texel[c] = shading.base_color[c];
       float rgb[3];
-      light(m, shading, albedo, out_ndl[i], out_lit[i], out_high[i], out_spec[i], out_rim[i], rgb);
+      light(m, shading, texel, out_ndl[i], out_lit[i], out_high[i], out_spec[i], out_rim[i], rgb);
       out[x] = cv::Vec3b(to_unorm8(rgb[2]), to_unorm8(rgb[1]), to_unorm8(rgb[0]));
     }
   }

@@ -25,9 +25,9 @@ void main() {
 
 // Toon ramp: two tones (lit, cool shadow) with a soft highlight band, a small specular spot and a
 // faint rim; band edges are anti-aliased with fwidth so they stay clean at any size. Or, with toon 0,
-// plain diffuse. The material: base_factor times the texture (or base_color without one), alpha tested
-// against cutoff when masked, unlit, emissive; a double-sided surface seen from behind has its normal
-// reversed.
+// plain diffuse, or MToon's two tones. The material: base_factor times the texture (or base_color without
+// one), alpha tested against cutoff when masked, unlit, emissive; a double-sided surface seen from behind has
+// its normal reversed.
 inline constexpr const char* kToonFragment = R"(#version 330 core
 in vec3 v_normal;
 in vec3 v_view;
@@ -43,6 +43,10 @@ uniform float ambient;
 uniform int masked;
 uniform float cutoff;
 uniform int double_sided;
+uniform int mtoon;
+uniform vec3 shade_color;
+uniform float shade_lo;
+uniform float shade_hi;
 uniform vec3 light;
 out vec4 color;
 float band(float x, float edge) {
@@ -50,7 +54,8 @@ float band(float x, float edge) {
   return smoothstep(edge - w, edge + w, x);
 }
 void main() {
-  vec4 albedo = base_factor * (textured == 1 ? texture(diffuse, v_uv) : vec4(base_color, 1.0));
+  vec4 texel = textured == 1 ? texture(diffuse, v_uv) : vec4(base_color, 1.0);
+  vec4 albedo = base_factor * texel;
   if (masked == 1 && albedo.a < cutoff) discard;
   vec3 n = normalize(v_normal);
   vec3 v = normalize(-v_view);
@@ -69,6 +74,9 @@ void main() {
     c += vec3(0.10) * spec * lit;
     float rim = band(1.0 - max(dot(n, v), 0.0), 0.88);
     c = mix(c, c * 0.85 + vec3(0.15), 0.25 * rim * lit);
+  } else if (mtoon == 1) {
+    float t = clamp((ndl - shade_lo) / max(shade_hi - shade_lo, 1e-4), 0.0, 1.0);
+    c = mix(shade_color * texel.rgb, albedo.rgb, t);
   } else {
     c = albedo.rgb * (ambient + (1.0 - ambient) * max(ndl, 0.0));
   }

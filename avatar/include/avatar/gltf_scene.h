@@ -59,6 +59,18 @@ struct GltfSkin {
 
 enum class GltfAlphaMode { opaque, mask, blend };
 
+/// \brief MToon's main parameters (VRM 1.0 VRMC_materials_mtoon, or VRM 0.x's materialProperties),
+/// approximated: the lit colour is the base colour, the shadow side shade_color times the base colour
+/// texture, blended by linearstep(shade_lo, shade_hi, n.l); an outline of width outline_width (metres,
+/// or of the screen's height when outline_screen) in outline_color.
+struct GltfMtoon {
+  Eigen::Vector3d shade_color{0, 0, 0};    ///< linear RGB
+  double shade_lo = -0.1, shade_hi = 0.1;  ///< MToon 1.0's -1 + toony - shift, 1 - toony - shift
+  double outline_width = 0;
+  bool outline_screen = false;
+  Eigen::Vector3d outline_color{0, 0, 0};  ///< linear RGB
+};
+
 /// \brief The parts of a material toonface draws.
 struct GltfMaterial {
   std::string name;
@@ -70,8 +82,9 @@ struct GltfMaterial {
   double alpha_cutoff = 0.5;
   bool double_sided = false;
   Eigen::Vector3d emissive{0, 0, 0};
-  bool unlit = false;  ///< KHR_materials_unlit
-  bool mtoon = false;  ///< VRM MToon (VRMC_materials_mtoon or VRM 0.x materialProperties)
+  bool unlit = false;       ///< KHR_materials_unlit
+  bool mtoon = false;       ///< VRM MToon (VRMC_materials_mtoon or VRM 0.x materialProperties)
+  GltfMtoon mtoon_shading;  ///< when mtoon
   /// KHR_texture_transform of the base colour texture: uv' = offset + R(rotation) (scale * uv)
   Eigen::Vector2d uv_offset{0, 0};
   Eigen::Vector2d uv_scale{1, 1};

@@ -113,6 +113,8 @@ class GltfRenderer {
   Eigen::Vector3f pivot_ = Eigen::Vector3f::Zero();  // the head's centre
   float head_height_ = 1;
   bool has_head_bone_ = false;
+  float mtoon_ink_px_ = 0;  // the widest MToon outline (0: none) and its colour (BGR)
+  cv::Vec3b mtoon_ink_bgr_{0, 0, 0};
   std::vector<std::string> warnings_;
   RenderTimings timings_;
 };
