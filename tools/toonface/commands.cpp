@@ -25,6 +25,7 @@ void add_commands(CLI::App& app) {
   add_render_clip_command(app);
   add_avatar_info_command(app);
   add_compare_images_command(app);
+  add_compare_threejs_command(app);
 }
 
 }  // namespace toonface::cli

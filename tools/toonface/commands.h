@@ -29,5 +29,6 @@ void add_play_command(CLI::App& app);
 void add_render_clip_command(CLI::App& app);
 void add_avatar_info_command(CLI::App& app);
 void add_compare_images_command(CLI::App& app);
+void add_compare_threejs_command(CLI::App& app);
 
 }  // namespace toonface::cli
