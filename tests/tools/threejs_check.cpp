@@ -19,6 +19,7 @@
 
 #include "run_command.h"
 #include "test_data.h"
+#include "threejs.h"
 
 namespace fs = std::filesystem;
 
@@ -28,22 +29,6 @@ using toonface::test::CommandResult;
 using toonface::test::run_shell;
 
 const char* kAvatar = "avatars/rpm-brunette-t.glb";
-
-/// Why three.js cannot run here, or "" when it can.
-std::string missing_threejs() {
-  if (run_shell("command -v chromium").code != 0) return "chromium (apt-get install chromium)";
-  for (const char* p : {"build/threejs/node_modules/three/build/three.module.js",
-                        "build/threejs/node_modules/playwright-core/package.json"})
-    if (!fs::exists(toonface::test::source_file(p))) return toonface::test::source_file(p) + " (tools/setup)";
-  return "";
-}
-
-#define REQUIRE_THREEJS()                                                \
-  do {                                                                   \
-    TOONFACE_REQUIRE_DATA(kAvatar);                                      \
-    if (const std::string why = missing_threejs(); !why.empty())         \
-      GTEST_SKIP() << "three.js check needs " << why << "; absent here"; \
-  } while (0)
 
 CommandResult check_glb(const std::string& args) {
   return run_shell(toonface::test::source_file("tools/check-glb") + " " + args);
@@ -64,7 +49,7 @@ cv::Point2d centre(const cv::Rect& r) { return {r.x + r.width / 2.0, r.y + r.hei
 }  // namespace
 
 TEST(ThreejsCheck, SeesTheReadyPlayerMeMeshesAndTheirArkitNames) {
-  REQUIRE_THREEJS();
+  TOONFACE_REQUIRE_THREEJS(kAvatar);
   const std::string glb = toonface::test::data_file(kAvatar);
   const CommandResult r = check_glb(glb);
   ASSERT_EQ(r.code, 0) << r.output;
@@ -91,7 +76,7 @@ TEST(ThreejsCheck, SeesTheReadyPlayerMeMeshesAndTheirArkitNames) {
 }
 
 TEST(ThreejsCheck, HeadFramedRendersShowJawOpenAtTheMouthAndBlinkAtTheLeftEye) {
-  REQUIRE_THREEJS();
+  TOONFACE_REQUIRE_THREEJS(kAvatar);
   const std::string glb = toonface::test::data_file(kAvatar);
   const std::string dir = toonface::test::scratch_dir("threejs_check_render");
   const int width = 320, height = 400;
@@ -147,7 +132,7 @@ TEST(ThreejsCheck, HeadFramedRendersShowJawOpenAtTheMouthAndBlinkAtTheLeftEye) {
 }
 
 TEST(ThreejsCheck, BadInputsGiveOneErrorLineNamingTheFile) {
-  REQUIRE_THREEJS();
+  TOONFACE_REQUIRE_THREEJS(kAvatar);
   const std::string dir = toonface::test::scratch_dir("threejs_check_bad");
   std::ofstream(dir + "/bad.glb") << "not a glb";
   CommandResult r = check_glb(dir + "/bad.glb");

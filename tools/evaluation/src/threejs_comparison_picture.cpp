@@ -3,6 +3,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -10,19 +11,24 @@ namespace toonface {
 namespace {
 
 constexpr int kLabelHeight = 16;
+constexpr double kFontScale = 0.38;
 
 /// \p image under a grey strip with \p label.
 cv::Mat labelled(const cv::Mat& image, const std::string& label) {
   cv::Mat tile(image.rows + kLabelHeight, image.cols, CV_8UC3, cv::Scalar(235, 235, 235));
   image.copyTo(tile(cv::Rect(0, kLabelHeight, image.cols, image.rows)));
-  cv::putText(tile, label, {4, kLabelHeight - 4}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(40, 40, 40), 1,
+  // Smaller on narrow tiles, so that the label fits.
+  int baseline = 0;
+  const double width = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, kFontScale, 1, &baseline).width;
+  const double scale = std::min(kFontScale, kFontScale * (image.cols - 8) / std::max(width, 1.0));
+  cv::putText(tile, label, {4, kLabelHeight - 4}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(40, 40, 40), 1,
               cv::LINE_AA);
   return tile;
 }
 
 std::string figures(const ImageComparison& c) {
   char text[64];
-  std::snprintf(text, sizeof text, "iou %.3f colour_diff %.1f", c.iou, c.colour_difference);
+  std::snprintf(text, sizeof text, "iou %.4f colour diff %.2f", c.iou, c.colour_difference);
   return text;
 }
 
@@ -43,7 +49,7 @@ cv::Mat threejs_comparison_picture(const ThreejsComparison& comparison) {
     cv::Mat row;
     cv::hconcat(std::vector<cv::Mat>{labelled(r.toonface, r.which.name + ": toonface"),
                                      labelled(r.threejs, "three.js"),
-                                     labelled(difference, "4x |diff|  " + figures(r.comparison))},
+                                     labelled(difference, "4x diff: " + figures(r.comparison))},
                 row);
     rows.push_back(row);
   }

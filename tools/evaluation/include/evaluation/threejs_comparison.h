@@ -75,8 +75,8 @@ std::string threejs_weights(const GltfScene& scene, const std::vector<Eigen::Vec
 ThreejsComparison compare_with_threejs(const std::string& avatar_path,
                                        const ThreejsComparisonOptions& options);
 
-/// \brief The side-by-side picture: a row per case, columns toonface | three.js | 4x |difference|
-/// (white where both agree), each labelled small.
+/// \brief The side-by-side picture: a row per case, columns toonface | three.js | 4 x |difference| per
+/// channel (black where both agree), each under a small label (the case; its IoU and colour difference).
 /// \pre every case's images are non-empty BGR of one size.
 cv::Mat threejs_comparison_picture(const ThreejsComparison& comparison);
 
