@@ -156,7 +156,8 @@ ThreejsComparison compare_with_threejs(const std::string& avatar_path,
   g.render.backend = options.backend;
   g.framing = Framing::head;
   g.unlit = true;
-  g.neck_share = 0;  // check-glb turns the head bone only
+  g.neck_share = 0;     // check-glb turns the head bone only
+  g.arms_down_deg = 0;  // and keeps the file's pose
   std::unique_ptr<GlContext> context;
   if (options.backend == RenderBackend::gl)
     context = std::make_unique<HeadlessGlContext>();
