@@ -212,7 +212,10 @@ void GltfRenderer::frame_camera() {
   const RenderOptions& r = options_.render;
   const double aspect = double(r.width) / r.height;
   const double tan_half = std::tan(r.field_of_view_deg * M_PI / 360.0);
-  const double half_h = 0.5 * (top - bottom);
+  // The whole avatar gets RenderOptions' margin; head and bust have theirs above.
+  const bool whole = !(has_head_bone_ && options_.framing != Framing::full);
+  const double half_h = 0.5 * (top - bottom) * (whole ? r.margin : 1.0);
+  half_w *= whole ? r.margin : 1.0;
   const double front = all.max().z();
   const Eigen::Vector3d target(center.x(), 0.5 * (top + bottom), center.z());
   const double distance = std::max(half_h / tan_half, half_w / (tan_half * aspect)) + (front - center.z());

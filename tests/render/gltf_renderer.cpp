@@ -242,3 +242,44 @@ TEST(GltfRenderer, CpuAndGlBackEndsDrawTheSameAvatar) {
   const cv::Scalar mean = cv::mean(diff, a & b);
   EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3, 4.0);
 }
+
+TEST(GltfRenderer, MtoonLitSideIsTheBaseColourShadowSideTheShadeColourAndItsOutlineIsInked) {
+  // Two cards facing the camera, one with normals towards the key light, one away from it.
+  GltfScene s;
+  s.nodes.resize(1);
+  s.node_order = {0};
+  s.meshes.push_back({"cards", {}});
+  GltfMaterial toon;
+  toon.base_color = {0.8, 0.8, 0.8, 1};
+  toon.mtoon = true;
+  toon.mtoon_shading.shade_color = {0.2, 0.05, 0.05};
+  toon.mtoon_shading.outline_width = 0.01;  // of the screen's height: 3 px at 300
+  toon.mtoon_shading.outline_screen = true;
+  toon.mtoon_shading.outline_color = {0, 0, 1};
+  s.materials = {toon};
+  GltfPrimitive lit = quad(-1, -0.1, -0.5, 0.5, 0, 0), shaded = quad(0.1, 1, -0.5, 0.5, 0, 0);
+  const Eigen::Vector3d towards = RenderOptions{}.light.normalized(), away(0.7, -0.6, 0.4);
+  lit.normals = towards.transpose().replicate(4, 1);
+  shaded.normals = away.normalized().transpose().replicate(4, 1);
+  s.primitives = {lit, shaded};
+  for (RenderBackend backend : {RenderBackend::cpu, RenderBackend::gl}) {
+    GltfRenderOptions options;
+    options.framing = Framing::full;
+    options.render.backend = backend;
+    GltfRenderer renderer(test::gl_context(), s, options);
+    const cv::Mat image = renderer.render({});
+    maybe_save(backend == RenderBackend::cpu ? "mtoon_cpu" : "mtoon_gl", image);
+    const char* name = backend == RenderBackend::cpu ? "cpu" : "gl";
+    const cv::Vec3b a = image.at<cv::Vec3b>(project(renderer.camera(), {-0.55, 0, 0}));
+    const cv::Vec3b b = image.at<cv::Vec3b>(project(renderer.camera(), {0.55, 0, 0}));
+    // sRGB of linear 0.8 is 231; of (0.2, 0.05, 0.05) times the white "texel": (124, 63, 63).
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], 231, 2) << name;
+    EXPECT_NEAR(b[2], 124, 2) << name;
+    EXPECT_NEAR(b[1], 63, 2) << name;
+    // The outline: blue ink just outside the lit card's left edge.
+    const cv::Point edge = project(renderer.camera(), {-1, 0, 0});
+    const cv::Vec3b ink = image.at<cv::Vec3b>(edge + cv::Point(-1, 0));
+    EXPECT_GT(ink[0], 200) << name;
+    EXPECT_LT(ink[2], 60) << name;
+  }
+}

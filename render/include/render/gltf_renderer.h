@@ -33,7 +33,7 @@ Framing parse_framing(const std::string& name);
 /// \brief How GltfRenderer draws.
 struct GltfRenderOptions {
   /// Size, background, field of view, back end, threads, light; outline and outline_px with toon only;
-  /// margin, skip_hidden_parts and base_color are not used.
+  /// margin frames the whole avatar (full); skip_hidden_parts and base_color are not used.
   RenderOptions render;
   Framing framing = Framing::bust;
   /// The toon ramp and ink outline of our own avatars; false: plain diffuse lighting of the textures.
