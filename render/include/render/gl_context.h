@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 struct GLFWwindow;
@@ -39,6 +40,17 @@ class GlContext {
  protected:
   GlContext() = default;
   std::string description_;
+};
+
+/// \brief No context at all, for renderers on the CPU back end (RenderBackend::cpu), which make no GL
+/// call: nothing to create, and make_current() refuses with a clear message if a GL path is asked for.
+class NoGlContext : public GlContext {
+ public:
+  NoGlContext() { description_ = "none (CPU back end)"; }
+  /// \throw std::runtime_error always: there is no OpenGL context.
+  void make_current() override {
+    throw std::runtime_error("no OpenGL context: this renderer was set up for the CPU back end only");
+  }
 };
 
 /// \brief The OpenGL version a context must at least provide (core profile).

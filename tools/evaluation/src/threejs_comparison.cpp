@@ -24,15 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// The CPU back end makes no GL call, so GltfRenderer's context is never made current: this one refuses.
-class NoGlContext : public GlContext {
- public:
-  NoGlContext() { description_ = "none (CPU back end)"; }
-  void make_current() override {
-    throw std::runtime_error("three.js comparison: the CPU back end has no OpenGL context");
-  }
-};
-
 /// \p text as one shell word.
 std::string shell_quote(const std::string& text) {
   std::string out = "'";

@@ -15,13 +15,16 @@ RenderOptions render_options(const ViewOptions& options) {
   return r;
 }
 
+// The CPU back end makes no GL call: no EGL context to create (nor to need).
+std::unique_ptr<GlContext> own_context() {
+  if (default_render_backend() == RenderBackend::cpu) return std::make_unique<NoGlContext>();
+  return std::make_unique<HeadlessGlContext>();
+}
+
 }  // namespace
 
 AvatarView::AvatarView(const Avatar& avatar, const ViewOptions& options)
-    : own_context_(std::make_unique<HeadlessGlContext>()),
-      context_(*own_context_),
-      options_(options),
-      model_(avatar) {
+    : own_context_(own_context()), context_(*own_context_), options_(options), model_(avatar) {
   make_renderer();
 }
 

@@ -37,8 +37,9 @@ struct ViewOptions {
 /// returns a CV_8UC3 image of size() (the side-by-side size with a camera frame).
 class AvatarView {
  public:
-  /// \brief On an own headless (EGL) context. \throw std::runtime_error if none can be created;
-  /// std::invalid_argument for a broken rig.
+  /// \brief On an own context: none for the CPU back end (the default, default_render_backend()), else a
+  /// headless EGL one. \throw std::runtime_error if that cannot be created; std::invalid_argument for a
+  /// broken rig.
   AvatarView(const Avatar& avatar, const ViewOptions& options);
   /// \brief On \p context (e.g. a GlWindow). \throw std::invalid_argument for a broken rig.
   AvatarView(GlContext& context, const Avatar& avatar, const ViewOptions& options);
@@ -65,7 +66,7 @@ class AvatarView {
  private:
   void make_renderer();
 
-  std::unique_ptr<HeadlessGlContext> own_context_;  // null on a given context
+  std::unique_ptr<GlContext> own_context_;  // null on a given context
   GlContext& context_;
   ViewOptions options_;
   const Avatar& model_;
