@@ -1,11 +1,14 @@
 // The steps both renderers share (see frame_steps.h).
 #include "frame_steps.h"
 
+#include <render/overlay.h>
+
 #include "depth_edges.h"
 #include "gl_back_end.h"
 #include "soft_rasterizer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -63,6 +66,13 @@ cv::Rect screen_box(const Eigen::Matrix4f& clip_from_model, const Eigen::Vector3
 }
 
 }  // namespace
+
+double draw_overlay(cv::Mat& image, const RenderOverlay& overlay) {
+  const auto start = std::chrono::steady_clock::now();
+  draw_camera_inset(image, overlay.camera, overlay.landmarks);
+  draw_text_lines(image, overlay.text);
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
 
 InkStyle default_ink(const RenderOptions& options) {
   InkStyle ink;

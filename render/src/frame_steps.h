@@ -24,6 +24,9 @@ std::unique_ptr<RenderBackEnd> make_back_end(GlContext& context, const BackEndMe
 /// (the winding flips with it).
 Eigen::Matrix4f flipped_perspective(double fov_y_deg, double aspect, double near, double far);
 
+/// \brief Draws \p overlay (camera inset, text) over \p image; returns the milliseconds it took.
+double draw_overlay(cv::Mat& image, const RenderOverlay& overlay);
+
 /// \brief The ink line: its width in pixels and colour (BGR).
 struct InkStyle {
   float radius_px = 2;

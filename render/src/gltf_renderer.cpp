@@ -300,10 +300,7 @@ cv::Mat GltfRenderer::render(const std::vector<Eigen::VectorXd>& mesh_weights, c
 cv::Mat GltfRenderer::render(const std::vector<Eigen::VectorXd>& mesh_weights, const RenderPose& pose,
                              const VrmExpressionEffect* expressions, const RenderOverlay& overlay) {
   cv::Mat image = render(mesh_weights, pose, expressions);
-  auto start = Clock::now();
-  draw_camera_inset(image, overlay.camera, overlay.landmarks);
-  draw_text_lines(image, overlay.text);
-  timings_.overlay_ms = ms_since(start);
+  timings_.overlay_ms = draw_overlay(image, overlay);
   return image;
 }
 

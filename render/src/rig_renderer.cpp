@@ -189,10 +189,7 @@ cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& po
 cv::Mat RigRenderer::render(const Eigen::VectorXd& weights, const RenderPose& pose,
                             const RenderOverlay& overlay) {
   cv::Mat image = render(weights, pose);
-  auto start = Clock::now();
-  draw_camera_inset(image, overlay.camera, overlay.landmarks);
-  draw_text_lines(image, overlay.text);
-  timings_.overlay_ms = ms_since(start);
+  timings_.overlay_ms = draw_overlay(image, overlay);
   return image;
 }
 

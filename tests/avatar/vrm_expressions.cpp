@@ -7,6 +7,9 @@
 #include <avatar/vrm_expressions.h>
 
 #include "test_data.h"
+#include "vrm_samples.h"
+
+#include <opencv2/imgproc.hpp>
 
 #include <gtest/gtest.h>
 
@@ -16,12 +19,8 @@ using namespace toonface;
 
 namespace {
 
-struct Colours {
-  double green = 0, red = 0;  // fractions of the image
-};
-
 // The sample drawn with happy and blink at the given weights (the other expressions 0).
-Colours draw(const GltfScene& s, double happy, double blink) {
+test::CheckMarks draw(const GltfScene& s, double happy, double blink) {
   std::vector<Image> textures;
   for (const GltfImage& im : s.images) textures.push_back(decode_gltf_image(im));
   GltfPoser poser(s);
@@ -36,18 +35,10 @@ Colours draw(const GltfScene& s, double happy, double blink) {
   const VrmExpressionEffect fx = evaluate_vrm_expressions(s, w);
   const Image image =
       preview_gltf(s, poser.positions(), textures, PreviewView::framing(framed, 240, 300), &fx);
-  Colours c;
-  const double n = double(image.width) * image.height;
-  for (std::size_t i = 0; i + 3 < image.rgba.size(); i += 4) {
-    const int r = image.rgba[i], g = image.rgba[i + 1], b = image.rgba[i + 2];
-    c.green += (g > 100 && g > r + 50 && g > b + 50) / n;
-    c.red += (r > 120 && r > g + 60 && r > b + 60) / n;
-  }
-  return c;
-}
-
-GltfScene sample(const std::string& name) {
-  return load_gltf_scene(test::data_file("avatars/vrm-samples/" + name + "/" + name + ".vrm"));
+  cv::Mat bgr;
+  cv::cvtColor(cv::Mat(image.height, image.width, CV_8UC4, const_cast<std::uint8_t*>(image.rgba.data())), bgr,
+               cv::COLOR_RGBA2BGR);
+  return test::check_marks(bgr);
 }
 
 }  // namespace
@@ -57,10 +48,10 @@ TEST(VrmExpressions, BinaryAndOverrideSamplesShowOnlyGreenChecks) {
   TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overridden");
   for (const char* name :
        {"VRMC_vrm_expressions_isBinary_Overrides", "VRMC_vrm_expressions_isBinary_Overridden"}) {
-    const GltfScene s = sample(name);
+    const GltfScene s = test::vrm_sample(name);
     for (auto [happy, blink] :
          std::vector<std::pair<double, double>>{{0, 0}, {0.7, 0.5}, {0.3, 0.5}, {1, 1}, {0.5, 1}}) {
-      const Colours c = draw(s, happy, blink);
+      const test::CheckMarks c = draw(s, happy, blink);
       EXPECT_GT(c.green, 0.2) << name << " happy " << happy << " blink " << blink;
       EXPECT_LT(c.red, 0.001) << name << " happy " << happy << " blink " << blink;
     }
@@ -69,7 +60,7 @@ TEST(VrmExpressions, BinaryAndOverrideSamplesShowOnlyGreenChecks) {
 
 TEST(VrmExpressions, IgnoringBinaryAndOverridesShowsRed) {
   TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overrides");
-  GltfScene s = sample("VRMC_vrm_expressions_isBinary_Overrides");
+  GltfScene s = test::vrm_sample("VRMC_vrm_expressions_isBinary_Overrides");
   for (VrmExpression& e : s.expressions) e.is_binary = false, e.override_blink = "none";
   EXPECT_GT(draw(s, 0.7, 0.5).red, 0.05);  // what an implementation without them shows
 }

@@ -5,6 +5,7 @@
 
 #include "render_helpers.h"
 #include "test_data.h"
+#include "vrm_samples.h"
 
 #include <avatar/arkit.h>
 #include <avatar/gltf_drive.h>
@@ -159,25 +160,6 @@ TEST(GltfRenderer, MaskBlendAndDoubleSidedMaterialsOnBothBackEnds) {
 
 namespace {
 
-struct Colours {
-  double green = 0, red = 0;  // fractions of the image
-};
-
-Colours colours(const cv::Mat& bgr) {
-  Colours c;
-  const double n = double(bgr.total());
-  for (auto it = bgr.begin<cv::Vec3b>(); it != bgr.end<cv::Vec3b>(); ++it) {
-    const int b = (*it)[0], g = (*it)[1], r = (*it)[2];
-    c.green += (g > 100 && g > r + 50 && g > b + 50) / n;
-    c.red += (r > 120 && r > g + 60 && r > b + 60) / n;
-  }
-  return c;
-}
-
-GltfScene vrm_sample(const std::string& name) {
-  return load_gltf_scene(test::data_file("avatars/vrm-samples/" + name + "/" + name + ".vrm"));
-}
-
 // The sample drawn with happy and blink at the given weights (the other expressions 0).
 cv::Mat draw_sample(const GltfScene& s, double happy, double blink, RenderBackend backend) {
   GltfRenderOptions options;
@@ -199,7 +181,7 @@ TEST(GltfRenderer, VrmBinaryAndOverrideSamplesShowOnlyGreenChecks) {
   TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overridden");
   for (const char* name :
        {"VRMC_vrm_expressions_isBinary_Overrides", "VRMC_vrm_expressions_isBinary_Overridden"}) {
-    const GltfScene s = vrm_sample(name);
+    const GltfScene s = test::vrm_sample(name);
     for (RenderBackend backend : {RenderBackend::cpu, RenderBackend::gl})
       for (auto [happy, blink] :
            std::vector<std::pair<double, double>>{{0, 0}, {0.7, 0.5}, {0.3, 0.5}, {1, 1}, {0.5, 1}}) {
@@ -207,7 +189,7 @@ TEST(GltfRenderer, VrmBinaryAndOverrideSamplesShowOnlyGreenChecks) {
         maybe_save(std::string(name) + "_" + std::to_string(int(happy * 10)) +
                        std::to_string(int(blink * 10)) + (backend == RenderBackend::cpu ? "_cpu" : "_gl"),
                    image);
-        const Colours c = colours(image);
+        const test::CheckMarks c = test::check_marks(image);
         EXPECT_GT(c.green, 0.1) << name << " happy " << happy << " blink " << blink;
         EXPECT_LT(c.red, 0.001) << name << " happy " << happy << " blink " << blink;
       }
@@ -216,9 +198,9 @@ TEST(GltfRenderer, VrmBinaryAndOverrideSamplesShowOnlyGreenChecks) {
 
 TEST(GltfRenderer, VrmSampleIgnoringBinaryAndOverridesShowsRed) {
   TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overrides");
-  GltfScene s = vrm_sample("VRMC_vrm_expressions_isBinary_Overrides");
+  GltfScene s = test::vrm_sample("VRMC_vrm_expressions_isBinary_Overrides");
   for (VrmExpression& e : s.expressions) e.is_binary = false, e.override_blink = "none";
-  EXPECT_GT(colours(draw_sample(s, 0.7, 0.5, RenderBackend::cpu)).red, 0.02);
+  EXPECT_GT(test::check_marks(draw_sample(s, 0.7, 0.5, RenderBackend::cpu)).red, 0.02);
 }
 
 TEST(GltfRenderer, CpuAndGlBackEndsDrawTheSameAvatar) {

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 
 namespace toonface::cli {
@@ -35,6 +36,19 @@ cv::Vec3b parse_background(const std::string& text) {
   return {std::uint8_t(b), std::uint8_t(g), std::uint8_t(r)};
 }
 
+// A CLI11 check that runs \p parse: its exception's message, or "" when the value parses.
+template <typename Parse>
+std::function<std::string(const std::string&)> checked_by(Parse parse) {
+  return [parse](const std::string& s) {
+    try {
+      parse(s);
+      return std::string();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+  };
+}
+
 }  // namespace
 
 void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
@@ -43,14 +57,7 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
                  "glTF / VRM avatars: head, bust (default: head and shoulders) or full")
       ->check(CLI::IsMember({"head", "bust", "full"}));
   cmd.add_option("--background", flags.background, "background colour R,G,B (e.g. 0,255,0 for chroma key)")
-      ->check([](const std::string& s) {
-        try {
-          parse_background(s);
-          return std::string();
-        } catch (const std::invalid_argument& e) {
-          return std::string(e.what());
-        }
-      });
+      ->check(checked_by(parse_background));
   cmd.add_option("--drive-map", flags.drive_map,
                  "glTF / VRM avatars: a JSON file saying which ARKit weights move which morph targets or VRM "
                  "expressions (see `avatar-info --drive-map`)");
@@ -58,14 +65,7 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
   cmd.add_option("--record", flags.record, "mp4 to write (the shown frames at the source's rate)");
   cmd.add_option("--weights", flags.weights, "weights CSV to write (Live Link Face layout)");
   cmd.add_option("--size", flags.size, "the avatar's image size, WIDTHxHEIGHT (default 400x300)")
-      ->check([](const std::string& s) {
-        try {
-          parse_size(s);
-          return std::string();
-        } catch (const std::invalid_argument& e) {
-          return std::string(e.what());
-        }
-      });
+      ->check(checked_by(parse_size));
   cmd.add_option("--raw-video", flags.raw_video,
                  "raw frames to a file, or - for stdout (size and rate printed on stderr), e.g. "
                  "`--raw-video - | ffmpeg -f rawvideo -pix_fmt bgr24 -s WxH -r FPS -i - out.mp4`");
