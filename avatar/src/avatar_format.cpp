@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -101,6 +103,21 @@ std::vector<std::string> export_shape_names(const ShapeSet& expressions) {
     out[i] = !arkit[i].empty() && uses[arkit[i]] == 1 ? arkit[i] : expressions.names[i];
     if (!taken.insert(out[i]).second)
       throw std::invalid_argument("two expressions are both named '" + out[i] + "'");
+  }
+  return out;
+}
+
+ShapeSet gltf_export_shapes(const ShapeSet& expressions) {
+  ShapeSet out;
+  for (int i = 0; i < expressions.size(); ++i) {
+    const std::string arkit = arkit_from_ict(expressions.names[size_t(i)]);
+    const std::string name = arkit.empty() ? expressions.names[size_t(i)] : arkit;
+    if (const int at = out.find(name); at >= 0) {
+      out.deltas[size_t(at)] += expressions.deltas[size_t(i)];
+    } else {
+      out.names.push_back(name);
+      out.deltas.push_back(expressions.deltas[size_t(i)]);
+    }
   }
   return out;
 }
@@ -335,7 +352,9 @@ void save_avatar(const BlendshapeRig& rig, const std::string& folder, const Avat
   }
 }
 
-BlendshapeRig load_avatar(const std::string& folder, AvatarInfo* info) {
+namespace {
+
+nlohmann::json read_avatar_json(const std::string& folder) {
   const std::string json_path = (fs::path(folder) / kJsonName).string();
   if (!fs::is_regular_file(json_path))
     throw std::runtime_error("'" + folder + "' is not an avatar folder: no " + kJsonName);
@@ -351,8 +370,99 @@ BlendshapeRig load_avatar(const std::string& folder, AvatarInfo* info) {
     throw std::runtime_error(json_path + ": not a toonface avatar (\"format\" is not \"toonface-avatar\")");
   if (j.contains("mesh") && !j["mesh"].is_string())
     throw std::runtime_error(json_path + ": \"mesh\" is not a file name");
+  if (j.contains("kind") && !j["kind"].is_string())
+    throw std::runtime_error(json_path + ": \"kind\" is not a string");
+  return j;
+}
+
+bool is_gltf_kind(const nlohmann::json& j) { return j.value("kind", std::string()) == "gltf"; }
+
+}  // namespace
+
+GltfEditResult save_gltf_avatar(const BlendshapeRig& rig, const GltfScene& scene, const GltfFace& face,
+                                const std::string& input, const std::string& folder, const AvatarInfo& info) {
+  validate(rig);
+  if (rig.vertex_count() != face.rest.vertex_count())
+    throw std::invalid_argument("rig '" + rig.name + "' has " + std::to_string(rig.vertex_count()) +
+                                " vertices, the face mesh '" + face.name + "' " +
+                                std::to_string(face.rest.vertex_count()));
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (!fs::is_directory(folder))
+    throw std::runtime_error("cannot make the avatar folder '" + folder + "'" +
+                             (ec ? ": " + ec.message() : ""));
+  std::string ext = fs::path(input).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string file = ext == ".vrm" ? "avatar.vrm" : kGlbName;
+  const ShapeSet shapes = gltf_export_shapes(rig.expressions);
+  GltfEditResult result = write_gltf_targets(input, (fs::path(folder) / file).string(),
+                                             face_target_edit(scene, face, shapes.names, shapes.deltas));
+  nlohmann::json j;
+  j["format"] = "toonface-avatar";
+  j["version"] = 1;
+  j["kind"] = "gltf";
+  j["name"] = info.name.empty() ? rig.name : info.name;
+  j["mesh"] = file;
+  j["input"] = input;
+  j["face_mesh"] = face.mesh;
+  j["face_mesh_name"] = face.name;
+  j["vertices"] = rig.vertex_count();
+  j["landmarks"] = rig.neutral.features;
+  j["shapes"] = shapes.names;
+  j["source_shape_names"] = rig.expressions.names;
+  j["source"] = info.source;
+  j["parameters"] = info.parameters;
+  const std::string json_path = (fs::path(folder) / kJsonName).string();
+  std::ofstream out(json_path);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write '" + json_path + "'");
+  return result;
+}
+
+std::string gltf_avatar_file(const std::string& folder) {
+  if (!is_avatar_folder(folder)) return "";
+  const nlohmann::json j = read_avatar_json(folder);
+  if (!is_gltf_kind(j)) return "";
+  if (!j.contains("mesh"))
+    throw std::runtime_error((fs::path(folder) / kJsonName).string() +
+                             ": \"kind\": \"gltf\" without \"mesh\"");
+  return (fs::path(folder) / j["mesh"].get<std::string>()).string();
+}
+
+GltfAvatarFace gltf_avatar_face(const std::string& folder) {
+  const std::string json_path = (fs::path(folder) / kJsonName).string();
+  const nlohmann::json j = read_avatar_json(folder);
+  if (!is_gltf_kind(j)) throw std::runtime_error(json_path + ": not an avatar made from a glTF file");
+  GltfAvatarFace out;
+  if (!j.contains("face_mesh") || !j["face_mesh"].is_number_integer() || j["face_mesh"].get<int>() < 0)
+    throw std::runtime_error(json_path + ": \"face_mesh\" is not a mesh index");
+  out.mesh = j["face_mesh"].get<int>();
+  try {
+    if (j.contains("landmarks")) out.landmarks = j["landmarks"].get<std::vector<int>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(json_path + ": \"landmarks\": " + e.what());
+  }
+  return out;
+}
+
+BlendshapeRig load_avatar(const std::string& folder, AvatarInfo* info) {
+  const std::string json_path = (fs::path(folder) / kJsonName).string();
+  const nlohmann::json j = read_avatar_json(folder);
   const std::string mesh = j.value("mesh", std::string(kGlbName));
-  BlendshapeRig rig = read_glb((fs::path(folder) / mesh).string());
+  BlendshapeRig rig;
+  if (is_gltf_kind(j)) {
+    const GltfAvatarFace entry = gltf_avatar_face(folder);
+    const GltfScene scene = load_gltf_scene((fs::path(folder) / mesh).string());
+    if (std::size_t(entry.mesh) >= scene.meshes.size())
+      throw std::runtime_error(json_path + ": \"face_mesh\" " + std::to_string(entry.mesh) +
+                               " is not a mesh of " + mesh);
+    rig = gltf_face_rig(scene, find_gltf_face(scene, "mesh " + std::to_string(entry.mesh)));
+    if (j.contains("vertices") && j["vertices"] != rig.vertex_count())
+      throw std::runtime_error(json_path + ": \"vertices\" differs from the face mesh's " +
+                               std::to_string(rig.vertex_count()));
+  } else {
+    rig = read_glb((fs::path(folder) / mesh).string());
+  }
   try {
     if (j.contains("name")) rig.name = j["name"].get<std::string>();
     if (j.contains("landmarks")) rig.neutral.features = j["landmarks"].get<std::vector<int>>();

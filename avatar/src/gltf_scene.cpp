@@ -400,6 +400,7 @@ GltfScene load_gltf_scene(const std::vector<std::uint8_t>& bytes, const std::str
       if (m.primitives[p].targets.size() != scene.meshes[std::size_t(n.mesh)].target_names.size())
         throw std::runtime_error(what + ": another number of morph targets than the mesh's first primitive");
       read_primitive(model, m.primitives[p], i, n.mesh, what, scene);
+      scene.primitives.back().primitive = static_cast<int>(p);
       const GltfPrimitive& added = scene.primitives.back();
       if (added.joints.rows() > 0) {
         if (n.skin < 0) {

@@ -1,5 +1,6 @@
 // `toonface clone`: a source rig's expressions cloned onto a target face (paper Section 3B), written
-// as an avatar folder (avatar.glb + avatar.json) the app plays.
+// as an avatar folder (avatar.glb + avatar.json) the app plays. A user's glTF / VRM head keeps its file:
+// the expressions become morph targets of its face mesh in a copy (avatar/gltf_edit.h).
 #include <avatar/arkit.h>
 #include <avatar/avatar_format.h>
 #include <avatar/clone.h>
@@ -18,6 +19,7 @@ namespace {
 
 struct CloneArgs {
   std::string source_rig, target, output, method = "grbf", target_landmarks, data, report, source_output;
+  std::string target_mesh, target_picture;
   bool write_obj = false, all_shapes = false, no_optimize = false;
 };
 
@@ -41,7 +43,10 @@ void run_clone(const CloneArgs& args) {
       source.expressions = std::move(kept);
     }
   }
-  const CloneTarget target = load_clone_target(args.target, data, args.target_landmarks);
+  const CloneTarget target =
+      load_clone_target(args.target, data, args.target_landmarks, args.target_mesh, args.target_picture);
+  if (!target.landmarks_from.empty())
+    std::printf("clone: target landmarks %s\n", target.landmarks_from.c_str());
   std::printf("clone: %s (%d vertices, %d expressions) -> %s (%d vertices), method %s\n", source.name.c_str(),
               source.vertex_count(), source.expressions.size(), target.path.c_str(),
               target.mesh.vertex_count(), to_string(method).c_str());
@@ -69,7 +74,20 @@ void run_clone(const CloneArgs& args) {
        options.remesh.rbf.kernel == RbfKernel::multiquadric ? "multiquadric" : "inverse_multiquadric"}};
   AvatarSaveOptions save;
   save.write_obj = args.write_obj;
-  save_avatar(cloned.on_target, args.output, info, save);
+  std::string written = args.output + "/avatar.glb";
+  int targets = cloned.on_target.expressions.size();
+  if (target.gltf) {
+    const GltfEditResult edit =
+        save_gltf_avatar(cloned.on_target, *target.gltf, target.face, target.gltf_file, args.output, info);
+    written = gltf_avatar_file(args.output);
+    targets = edit.added + edit.replaced;
+    std::printf(
+        "clone: %d morph targets added to mesh '%s' (%d replaced); the file's %zu binary bytes kept\n",
+        edit.added, target.face.name.c_str(), edit.replaced, edit.kept_binary);
+    for (const std::string& note : edit.notes) std::printf("clone: %s\n", note.c_str());
+  } else {
+    save_avatar(cloned.on_target, args.output, info, save);
+  }
   if (!args.source_output.empty()) {
     AvatarInfo src_info = info;
     src_info.name = source.name + "@" + target.name + " (source connectivity)";
@@ -88,14 +106,14 @@ void run_clone(const CloneArgs& args) {
                              {"seconds_clone", cloned.seconds_clone},
                              {"seconds_total", cloned.seconds_total},
                              {"seconds_command", total},
-                             {"output", args.output}};
+                             {"output", args.output},
+                             {"file", written}};
+    if (target.gltf) report["face_mesh"] = target.face.name, report["morph_targets"] = targets;
     write_report(report, args.report);
   }
   std::printf(
-      "clone: wrote %s/avatar.glb and avatar.json (%d morph targets); cloning %.2f s (remesh %.2f s), "
-      "command %.2f s\n",
-      args.output.c_str(), cloned.on_target.expressions.size(), cloned.seconds_total, cloned.seconds_remesh,
-      total);
+      "clone: wrote %s and avatar.json (%d morph targets); cloning %.2f s (remesh %.2f s), command %.2f s\n",
+      written.c_str(), targets, cloned.seconds_total, cloned.seconds_remesh, total);
 }
 
 }  // namespace
@@ -107,14 +125,23 @@ void add_clone_command(CLI::App& app) {
   cmd->add_option("--source-rig", args->source_rig,
                   "ict, builtin-human, a jeeliz name, or a folder (avatar, ICT pack, jeeliz set)")
       ->required();
-  cmd->add_option("--target", args->target, "target mesh (OBJ/PLY), jeeliz name or folder, or avatar folder")
+  cmd->add_option(
+         "--target", args->target,
+         "target mesh (OBJ/PLY), glTF / VRM head (.glb, .gltf, .vrm), jeeliz name or folder, or avatar "
+         "folder")
       ->required();
+  cmd->add_option("--target-mesh", args->target_mesh,
+                  "the face mesh of a glTF target by name (or 'mesh N'; default: the one on the head bone)");
+  cmd->add_option("--target-picture", args->target_picture,
+                  "write a glTF target's front view with the landmarks found on it (PNG)");
   cmd->add_option("--method", args->method, "grbf (the paper, default), deformation-transfer or naive")
       ->check(CLI::IsMember({"grbf", "deformation-transfer", "deformation_transfer", "naive"}));
-  cmd->add_option("-o,--output", args->output, "avatar folder to write (avatar.glb + avatar.json)")
+  cmd->add_option("-o,--output", args->output,
+                  "avatar folder to write (avatar.glb or, for a VRM target, avatar.vrm + avatar.json)")
       ->required();
-  cmd->add_option("--target-landmarks", args->target_landmarks,
-                  "target landmark file (vertex index per line)");
+  cmd->add_option(
+      "--target-landmarks", args->target_landmarks,
+      "target landmark file (vertex index per line; glTF: of the face mesh, its primitives in turn)");
   cmd->add_flag("--all-shapes", args->all_shapes,
                 "clone every expression (default: only those with an ARKit name, when the rig has any)");
   cmd->add_flag("--no-optimize", args->no_optimize,

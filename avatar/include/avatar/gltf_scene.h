@@ -38,12 +38,13 @@ struct GltfMorphTarget {
 
 /// \brief A triangle primitive instanced by a node, in the mesh's own coordinates.
 struct GltfPrimitive {
-  int node = -1;      ///< the node that instances it (its world matrix, or its skin, places it)
-  int mesh = -1;      ///< index in GltfScene::meshes
-  int material = -1;  ///< index in GltfScene::materials, or -1 (the default material)
-  Points positions;   ///< n x 3
-  Points normals;     ///< n x 3 or empty
-  TexCoords uvs;      ///< TEXCOORD_0, n x 2 or empty
+  int node = -1;       ///< the node that instances it (its world matrix, or its skin, places it)
+  int mesh = -1;       ///< index in GltfScene::meshes
+  int primitive = -1;  ///< index in the file's mesh.primitives (points and lines are skipped, so not k)
+  int material = -1;   ///< index in GltfScene::materials, or -1 (the default material)
+  Points positions;    ///< n x 3
+  Points normals;      ///< n x 3 or empty
+  TexCoords uvs;       ///< TEXCOORD_0, n x 2 or empty
   Triangles triangles;
   Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor> joints;  ///< JOINTS_0 (skin joint slots) or empty
   Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor> weights;  ///< WEIGHTS_0 or empty

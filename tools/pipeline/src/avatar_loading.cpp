@@ -131,7 +131,15 @@ Avatar load_named_avatar(const std::string& which, const std::optional<std::stri
       throw std::runtime_error("--avatar ict needs <data>/meshes/ict-facekit (--data or $TOONFACE_DATA)");
     named(load_ict_pack(data_folder));
   } else if (is_avatar_folder(which)) {
-    // An avatar folder (e.g. from `toonface clone`): jeeliz-named shapes use the jeeliz map.
+    // An avatar folder from `toonface clone`: a user's glTF file with the cloned expressions plays as that
+    // glTF avatar; one of our rigs drives jeeliz-named shapes by the jeeliz map.
+    if (const std::string file = gltf_avatar_file(which); !file.empty()) {
+      Avatar gltf = load_gltf_avatar(file);
+      const fs::path folder = fs::absolute(which).lexically_normal();
+      gltf.rig.name = (folder.has_filename() ? folder.filename() : folder.parent_path().filename()).string() +
+                      "/" + gltf.rig.name;
+      return gltf;
+    }
     avatar.rig = toonface::load_avatar(which);
     if (uses_jeeliz_names(avatar.rig))
       drive_jeeliz(avatar);

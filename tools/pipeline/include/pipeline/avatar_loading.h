@@ -55,9 +55,10 @@ void apply_drive_map(Avatar& avatar, const std::string& path);
 
 /// \brief The avatar named by \p which: "" or "default" (the jeeliz boy from \p data, else the built-in
 /// cartoon), "cartoon"/"builtin-cartoon", "human"/"builtin-human", "ict", a jeeliz set name (boy, lapin,
-/// ...), or a folder (an avatar folder with avatar.json, a jeeliz set with base.obj, an ICT pack with
-/// head_skin.obj).
-/// ..., or a glTF / VRM file (.glb, .gltf, .vrm: load_gltf_avatar()).
+/// ...), a folder, or a glTF / VRM file (.glb, .gltf, .vrm: load_gltf_avatar()).
+/// Folders, in this order: an avatar folder (avatar.json; one that `toonface clone --target HEAD.glb`
+/// wrote, "kind": "gltf", plays its glTF / VRM file as load_gltf_avatar() does, named FOLDER/FILE; any other
+/// is one of our rigs, load_avatar()), a jeeliz set (base.obj), an ICT pack (head_skin.obj).
 /// \throw std::invalid_argument for an unknown name (listing the accepted ones), std::runtime_error
 /// when its files are missing or broken.
 Avatar load_named_avatar(const std::string& which, const std::optional<std::string>& data);
