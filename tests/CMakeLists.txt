@@ -32,3 +32,4 @@ foreach(folder avatar capture tracking render outputs pipeline evaluation traini
 endforeach()
 # The EXT_meshopt_compression tests encode with libmeshoptimizer themselves (tests/common/meshopt_glb.h).
 target_link_libraries(avatar_gltf_meshopt PRIVATE meshoptimizer::meshoptimizer)
+target_link_libraries(avatar_gltf_edit PRIVATE meshoptimizer::meshoptimizer)
