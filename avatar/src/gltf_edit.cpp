@@ -286,7 +286,7 @@ void Editor::add_targets(ojson& j, const GltfTargetEdit& edit, GltfEditResult& r
 
   std::map<std::pair<std::int64_t, std::size_t>, int> shared;  // (POSITION accessor, target) -> accessor
   for (std::size_t t = 0; t < edit.names.size(); ++t) {
-    if (edit.deltas[t].size() != prims.size())
+    if (edit.deltas[t].size() > prims.size())
       fail("morph target '" + edit.names[t] + "': " + std::to_string(edit.deltas[t].size()) +
            " primitives' displacements for the " + std::to_string(prims.size()) + " of " + label);
     const auto at = std::find(names.begin(), names.end(), edit.names[t]);
@@ -302,7 +302,8 @@ void Editor::add_targets(ojson& j, const GltfTargetEdit& edit, GltfEditResult& r
       if (auto s = shared.find({position, t}); s != shared.end())
         accessor = s->second;  // primitives sharing their vertices share the displacement
       else
-        accessor = shared[{position, t}] = target_accessor(j, edit.deltas[t][p], count, what);
+        accessor = shared[{position, t}] =
+            target_accessor(j, p < edit.deltas[t].size() ? edit.deltas[t][p] : Points(), count, what);
       ojson target = {{"POSITION", accessor}};
       if (replace)
         array(prim, "targets")[std::size_t(at - names.begin())] = std::move(target);
@@ -385,8 +386,13 @@ GltfTargetEdit face_target_edit(const GltfScene& scene, const GltfFace& face,
   edit.mesh = face.mesh;
   edit.names = names;
   int primitives = 0;  // of the file's mesh: the scene skips points and lines, the edit must not
-  for (int k : face.primitives)
+  for (int k : face.primitives) {
+    if (scene.primitives[std::size_t(k)].primitive < 0)
+      throw std::invalid_argument(
+          "face_target_edit: a primitive of mesh '" + face.name +
+          "' does not say where it is in the file (a scene load_gltf_scene() did not make)");
     primitives = std::max(primitives, scene.primitives[std::size_t(k)].primitive + 1);
+  }
   for (const Points& w : world) {
     std::vector<Points> local = gltf_face_local_deltas(face, w);
     std::vector<Points> per_primitive(static_cast<std::size_t>(primitives));

@@ -395,9 +395,15 @@ TEST(GltfEdit, BrokenInputGivesOneLineNamingTheFile) {
   wrong.deltas[0][0] = Points::Ones(3, 3);
   EXPECT_EQ(error_of([&] { write_gltf_targets(bytes, "avatar.glb", "", wrong); }),
             "avatar.glb: mesh 0 primitive 0 target 'jawOpen': 3 displacements for 36 vertices");
-  wrong.deltas[0].push_back({});
+  wrong.deltas[0] = {Points(), Points()};
   EXPECT_EQ(error_of([&] { write_gltf_targets(bytes, "avatar.glb", "", wrong); }),
             "avatar.glb: morph target 'jawOpen': 2 primitives' displacements for the 1 of mesh 0");
+  GltfScene made = scene;  // a scene not from the loader does not say where its primitives are in the file
+  for (GltfPrimitive& p : made.primitives) p.primitive = -1;
+  EXPECT_NE(error_of([&] {
+              face_target_edit(made, face, {"jawOpen"}, {wave(face, 0.01)});
+            }).find("a primitive of mesh 'Face' does not say where it is in the file"),
+            std::string::npos);
   // An animation of the face's morph weights would no longer fit a changed target count.
   const GltfEditResult once = write_gltf_targets(bytes, "avatar.glb", "", edit);
   json j = json_of(once.bytes);

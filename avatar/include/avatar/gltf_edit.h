@@ -17,9 +17,9 @@ namespace toonface {
 
 /// \brief Morph targets for one mesh of a file.
 ///
-/// Represents: per target a name and, per primitive of the file's mesh (all of them, the file's order),
-/// POSITION displacements in that primitive's own coordinates (one row per vertex of its POSITION), or
-/// an empty Points for none (written as an accessor of zeros without data).
+/// Represents: per target a name and, per primitive of the file's mesh (the file's order), POSITION
+/// displacements in that primitive's own coordinates (one row per vertex of its POSITION), or an empty
+/// Points for none (written as an accessor of zeros without data; so are primitives past the list's end).
 struct GltfTargetEdit {
   int mesh = -1;  ///< index in the file's meshes
   std::vector<std::string> names;
@@ -39,7 +39,8 @@ struct GltfEditResult {
 /// \brief The edit that puts \p world displacements of \p face (one Points of face.rest.vertex_count()
 /// rows per name) on its mesh as morph targets: through gltf_face_local_deltas(), zeros on the mesh's
 /// primitives that are not in the face (points, lines).
-/// \throw std::invalid_argument if names and displacements differ in count or rows.
+/// \throw std::invalid_argument if names and displacements differ in count or rows, or \p scene was not made
+/// by load_gltf_scene() (its primitives do not say where they are in the file).
 GltfTargetEdit face_target_edit(const GltfScene& scene, const GltfFace& face,
                                 const std::vector<std::string>& names, const std::vector<Points>& world);
 
