@@ -45,6 +45,8 @@ void run_clone(const CloneArgs& args) {
   }
   const CloneTarget target =
       load_clone_target(args.target, data, args.target_landmarks, args.target_mesh, args.target_picture);
+  if (target.gltf && args.write_obj)
+    throw std::invalid_argument("--write-obj: not for a glTF target (the shapes go into its file)");
   if (!target.landmarks_from.empty())
     std::printf("clone: target landmarks %s\n", target.landmarks_from.c_str());
   std::printf("clone: %s (%d vertices, %d expressions) -> %s (%d vertices), method %s\n", source.name.c_str(),
@@ -81,9 +83,10 @@ void run_clone(const CloneArgs& args) {
         save_gltf_avatar(cloned.on_target, *target.gltf, target.face, target.gltf_file, args.output, info);
     written = gltf_avatar_file(args.output);
     targets = edit.added + edit.replaced;
-    std::printf(
-        "clone: %d morph targets added to mesh '%s' (%d replaced); the file's %zu binary bytes kept\n",
-        edit.added, target.face.name.c_str(), edit.replaced, edit.kept_binary);
+    std::printf("clone: %d morph targets added to mesh '%s' (%d replaced)", edit.added,
+                target.face.name.c_str(), edit.replaced);
+    if (edit.kept_binary) std::printf("; the file's %zu binary bytes kept unchanged", edit.kept_binary);
+    std::printf("\n");
     for (const std::string& note : edit.notes) std::printf("clone: %s\n", note.c_str());
   } else {
     save_avatar(cloned.on_target, args.output, info, save);
