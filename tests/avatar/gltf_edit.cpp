@@ -495,3 +495,36 @@ TEST(GltfEdit, ReadyPlayerMeKeepsItsBinaryImagesAndMaterials) {
   EXPECT_LT((head.targets[std::size_t(k)].positions - 0.5 * original).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_EQ(map_tracker_outputs(edited).mode, GltfDriveMode::arkit);
 }
+
+TEST(GltfEdit, VrmSamplesKeepTheirExtensionsAndBinaryChunk) {
+  TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_vrm_expressions_isBinary_Overrides");
+  for (const char* name :
+       {"VRMC_vrm_expressions_isBinary_Overrides", "VRMC_vrm_expressions_isBinary_Overridden",
+        "VRMC_materials_mtoon_UV_Animation_Test"}) {
+    const std::string path =
+        test::data_file(std::string("avatars/vrm-samples/") + name + "/" + name + ".vrm");
+    const std::vector<std::uint8_t> bytes = read_bytes(path);
+    const GltfScene scene = load_gltf_scene(path);
+    // The MToon sample's three quads do not follow its head bone: no face unless one is named.
+    const bool mtoon = std::string(name).find("mtoon") != std::string::npos;
+    if (mtoon)
+      EXPECT_NE(
+          error_of([&] { find_gltf_face(scene); }).find("no face mesh found: no mesh follows the head bone"),
+          std::string::npos);
+    const GltfFace face = find_gltf_face(scene, mtoon ? "ScrollX" : "");
+    const GltfEditResult out =
+        write_gltf_targets(bytes, path, "", face_target_edit(scene, face, {"jawOpen"}, {wave(face, 0.01)}));
+    const std::vector<std::uint8_t> bin_in = bin_of(bytes), bin_out = bin_of(out.bytes);
+    EXPECT_TRUE(std::equal(bin_in.begin(), bin_in.end(), bin_out.begin())) << name;
+    const json in = json_of(bytes), j = json_of(out.bytes);
+    EXPECT_EQ(j["extensions"], in["extensions"]) << name;
+    EXPECT_EQ(j["materials"], in["materials"]) << name;
+    EXPECT_EQ(j["images"], in["images"]) << name;
+    EXPECT_EQ(j["nodes"].size(), in["nodes"].size()) << name;
+    const GltfScene edited = load_gltf_scene(out.bytes, name, "");
+    EXPECT_EQ(edited.expressions.size(), scene.expressions.size()) << name;
+    EXPECT_EQ(edited.vrm, "1.0");
+    const std::vector<std::string>& names = edited.meshes[std::size_t(face.mesh)].target_names;
+    EXPECT_EQ(names.back(), "jawOpen") << name;
+  }
+}
