@@ -141,7 +141,7 @@ void SoftRasterizer::queue(int first, int count) {
 }
 
 template <typename Fragment>
-void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fragment& fragment) {
+inline void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fragment fragment) {
   const int* tri = triangles_ + 3 * size_t(t);
   const Clip* v[3] = {&clip_[size_t(tri[0])], &clip_[size_t(tri[1])], &clip_[size_t(tri[2])]};
   const bool inside = v[0]->z >= -v[0]->w && v[1]->z >= -v[1]->w && v[2]->z >= -v[2]->w;
@@ -160,12 +160,16 @@ void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fragment& 
 
 void SoftRasterizer::raster_band(Band& band) {
   int id = 0;
-  // Opaque fragments: LESS against the buffer; z < 0 is in front of the near plane.
-  auto opaque = [&](int px, float z, float* depth, std::int32_t* ids, int) {
-    if (!(z < depth[px] && z >= 0.f)) return false;
-    depth[px] = z;
-    ids[px] = id;
-    return true;
+  // Opaque fragments: LESS against the buffer; z < 0 is in front of the near plane. One per triangle
+  // with its id by value (a captured reference could alias the ids written).
+  struct Opaque {
+    std::int32_t id;
+    bool operator()(int px, float z, float* depth, std::int32_t* ids, int) const {
+      if (!(z < depth[px] && z >= 0.f)) return false;
+      depth[px] = z;
+      ids[px] = id;
+      return true;
+    }
   };
   // Masked fragments: as opaque, if the material's alpha there reaches its cutoff.
   const float sx = 2.f / width_, sy = 2.f / height_;
@@ -183,6 +187,7 @@ void SoftRasterizer::raster_band(Band& band) {
   for (const auto& [first, count] : ranges_)
     for (int t = first; t < first + count; ++t) {
       id = t + 1;
+      const Opaque opaque{id};
       if (!any_flags_) {
         draw_triangle(t, true, band, opaque);
         continue;
@@ -234,8 +239,9 @@ void SoftRasterizer::finish(cv::Mat* bgr, const ToonShading& shading) {
           const float z = clip_[size_t(tri[0])].vz + clip_[size_t(tri[1])].vz + clip_[size_t(tri[2])].vz;
           blended_.emplace_back(z, t);
         }
-  std::stable_sort(blended_.begin(), blended_.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (!blended_.empty())
+    std::stable_sort(blended_.begin(), blended_.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
   auto run = [&](Band& band) {
     raster_band(band);
     if (bgr) shade_band(*bgr, shading, band);
@@ -254,7 +260,7 @@ void SoftRasterizer::finish(cv::Mat* bgr, const ToonShading& shading) {
 }
 
 template <typename Fragment>
-void SoftRasterizer::draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment& fragment) {
+void SoftRasterizer::draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment fragment) {
   // Near plane (z >= -w) in clip space; the polygon (up to 4 vertices) goes out as a fan.
   float px[4], py[4], pz[4], pw[4];
   int n = 0;
@@ -288,7 +294,7 @@ void SoftRasterizer::draw_clipped(const Clip* in, bool cull_back, Band& band, Fr
 
 template <typename Fragment>
 void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const float* fz, bool cull_back,
-                                     Band& band, Fragment& fragment) {
+                                     Band& band, Fragment fragment) {
   std::int64_t X[3], Y[3];
   for (int i = 0; i < 3; ++i) {
     X[i] = to_fixed(fx[i]);

@@ -47,6 +47,7 @@ class SoftRasterizer final : public RenderBackEnd {
   struct Level {
     int width = 0, height = 0;
     std::vector<std::uint8_t> rgba;
+    float scale_x = 1, scale_y = 1;  // texels of this level per texel of level 0
   };
   struct Clip {        // a vertex after the vertex stage
     float x, y, z, w;  // clip space
@@ -81,16 +82,16 @@ class SoftRasterizer final : public RenderBackEnd {
   // each covered pixel; fragment returns whether it drew.
   template <typename Fragment>
   void raster_triangle(const float* x, const float* y, const float* z, bool cull_back, Band& band,
-                       Fragment& fragment);
+                       Fragment fragment);
   template <typename Fragment>
-  void draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment& fragment);
+  void draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment fragment);
   template <typename Fragment>
-  void draw_triangle(int t, bool cull_back, Band& band, Fragment& fragment);
+  void draw_triangle(int t, bool cull_back, Band& band, Fragment fragment);
   void blend_band(cv::Mat& bgr, const ToonShading& shading, Band& band);
   // soft_shading.cpp:
   void set_textures(const std::vector<Image>& textures);
   void set_texel_uvs(const std::vector<float>& uvs);
-  void sample(int texture, float u, float v, float lod_rho, float rgba[4]) const;
+  static void sample(const std::vector<Level>& levels, float u, float v, float lod_rho, float rgba[4]);
   void setup_planes(int triangle, Band& band) const;
   // The material's texel (RGBA, 1 without a texture) at a pixel of triangle (planes set up): false when
   // degenerate.

@@ -56,6 +56,9 @@ void SoftRasterizer::set_textures(const std::vector<Image>& textures) {
         }
       levels.push_back(std::move(down));
     }
+    for (Level& l : levels)
+      l.scale_x = float(l.width) / float(levels[0].width),
+      l.scale_y = float(l.height) / float(levels[0].height);
   }
 }
 
@@ -74,10 +77,9 @@ void SoftRasterizer::set_texel_uvs(const std::vector<float>& uvs) {
   uvs_ = texel_uvs_.data();
 }
 
-void SoftRasterizer::sample(int texture, float u, float v, float rho, float rgba[4]) const {
+void SoftRasterizer::sample(const std::vector<Level>& levels, float u, float v, float rho, float rgba[4]) {
   // LINEAR_MIPMAP_NEAREST: level round(log2(rho)) (level 0 when magnified), bilinear, REPEAT; (u, v) and
   // rho in texels of level 0.
-  const std::vector<Level>& levels = textures_[size_t(texture)];
   int level = 0;
   if (rho > 1.f) {
     // floor(log2(rho * sqrt 2)) from the float's exponent: exact, and no log2 per pixel.
@@ -87,8 +89,7 @@ void SoftRasterizer::sample(int texture, float u, float v, float rho, float rgba
     level = std::min(static_cast<int>((bits >> 23) & 0xff) - 127, static_cast<int>(levels.size()) - 1);
   }
   const Level& l = levels[size_t(level)];
-  const float x = u * (float(l.width) / float(levels[0].width)) - 0.5f,
-              y = v * (float(l.height) / float(levels[0].height)) - 0.5f;
+  const float x = u * l.scale_x - 0.5f, y = v * l.scale_y - 0.5f;
   const float fx = std::floor(x), fy = std::floor(y);
   const float ax = x - fx, ay = y - fy;
   // Wrap: masks for power-of-two sizes (real textures), else a positive modulo.
@@ -222,12 +223,14 @@ bool SoftRasterizer::surface_texel(int triangle, const Planes& p, float ndc_x, f
   const float u = l7 * i0, v = l8 * i0;
   const float dux = (l7 + p.a[7] * sx) * ix - u, dvx = (l8 + p.a[8] * sx) * ix - v;
   const float duy = (l7 + p.b[7] * sy) * iy - u, dvy = (l8 + p.b[8] * sy) * iy - v;
-  sample(m.texture, u, v, std::sqrt(std::max(dux * dux + dvx * dvx, duy * duy + dvy * dvy)), rgba);
+  sample(textures_[size_t(m.texture)], u, v,
+         std::sqrt(std::max(dux * dux + dvx * dvx, duy * duy + dvy * dvy)), rgba);
   return true;
 }
 
-void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* texel,
-                           float ndl, float lit, float high, float spec, float rim, float rgb[3]) const {
+inline void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* texel,
+                                  float ndl, float lit, float high, float spec, float rim,
+                                  float rgb[3]) const {
   static constexpr float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
   const float mtoon =
       m.mtoon && !shading.toon && !m.unlit
@@ -434,16 +437,26 @@ void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Ba
       }
     }
 
+    int last_id = 0;  // runs of pixels share a triangle: its material looked up once a run
+    const BackEndMaterial* material = nullptr;
+    const std::vector<Level>* levels = nullptr;
+    bool sampled = false;
     for (int i = 0; i < count; ++i) {
       const float l0 = L(0)[i];
       if (l0 == 0.f || l0 + A(0)[i] == 0.f || l0 + B(0)[i] == 0.f) continue;  // as the scalar path
       const int x = xs[size_t(i)];
-      const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(ids[x] - 1)])];
-      float texel[4] = {1.f, 1.f, 1.f, 1.f};
-      if (m.texture >= 0 && has_uvs && !textures_[size_t(m.texture)].empty())
-        sample(m.texture, out_u[i], out_v[i], out_rho[i], texel);
-      else if (m.texture < 0)
-        for (int c = 0; c < 3; ++c) texel[c] = shading.base_color[c];
+      if (ids[x] != last_id) {
+        last_id = ids[x];
+        material = &mesh_.materials[size_t(triangle_material_[size_t(last_id - 1)])];
+        sampled = material->texture >= 0 && has_uvs && !textures_[size_t(material->texture)].empty();
+        if (sampled) levels = &textures_[size_t(material->texture)];
+      }
+      const BackEndMaterial& m = *material;
+      float texel[4] = {shading.base_color[0], shading.base_color[1], shading.base_color[2], 1.f};
+      if (sampled)
+        sample(*levels, out_u[i], out_v[i], out_rho[i], texel);
+      else if (m.texture >= 0)
+        texel[0] = texel[1] = texel[2] = 1.f;  // a texture that did not decode: the factor alone
       float rgb[3];
       light(m, shading, texel, out_ndl[i], out_lit[i], out_high[i], out_spec[i], out_rim[i], rgb);
       out[x] = cv::Vec3b(to_unorm8(rgb[2]), to_unorm8(rgb[1]), to_unorm8(rgb[0]));
