@@ -75,7 +75,11 @@ Framing parse_framing(const std::string& name) {
 }
 
 GltfRenderer::GltfRenderer(GlContext& context, const GltfScene& scene, const GltfRenderOptions& options)
-    : scene_(scene), options_(options), poser_(scene, options.neck_share, options.arms_down_deg) {
+    : scene_(scene),
+      options_(options),
+      poser_(scene, options.neck_share, options.arms_down_deg),
+      facing_(scene.vrm == "0.x" ? Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()))
+                                 : Eigen::Matrix3d::Identity()) {
   check_render_options(options.render);
   mesh_ = std::make_unique<BackEndMesh>();
   BackEndMesh& mesh = *mesh_;
@@ -185,14 +189,22 @@ void GltfRenderer::update_uvs(const VrmExpressionEffect* expressions, bool all) 
 }
 
 void GltfRenderer::frame_camera() {
-  // The rest pose's box, and the head's (the head bone and what hangs below it).
-  Eigen::AlignedBox3d all;
+  // The rest pose's box, and the head's (the head bone and what hangs below it), in the facing frame
+  // (the avatar looking down +Z; VRM 0.x avatars look down -Z).
+  Eigen::AlignedBox3d world_all;
   for (const Points& p : poser_.positions())
-    for (Eigen::Index v = 0; v < p.rows(); ++v) all.extend(p.row(v).transpose());
-  const Eigen::AlignedBox3d head = poser_.head_box();
-  has_head_bone_ = !head.isEmpty();
+    for (Eigen::Index v = 0; v < p.rows(); ++v) world_all.extend(p.row(v).transpose());
+  const Eigen::AlignedBox3d world_head = poser_.head_box();
+  has_head_bone_ = !world_head.isEmpty();
+  pivot_ = (has_head_bone_ ? world_head : world_all).center().cast<float>();
+  auto facing_box = [&](const Eigen::AlignedBox3d& b) {
+    Eigen::AlignedBox3d out;
+    if (b.isEmpty()) return out;
+    for (int c = 0; c < 8; ++c) out.extend(facing_ * b.corner(Eigen::AlignedBox3d::CornerType(c)));
+    return out;
+  };
+  const Eigen::AlignedBox3d all = facing_box(world_all), head = facing_box(world_head);
   const Eigen::AlignedBox3d& pivot_box = has_head_bone_ ? head : all;
-  pivot_ = pivot_box.center().cast<float>();
   head_height_ = float(std::max(pivot_box.sizes().y(), 1e-6));
 
   // The part to show: [bottom, top] in y, half its width, centred on the head in x and z.
@@ -222,25 +234,37 @@ void GltfRenderer::frame_camera() {
   camera_.width = r.width;
   camera_.height = r.height;
   camera_.fov_y_deg = r.field_of_view_deg;
-  camera_.target = target;
-  camera_.eye = target + Eigen::Vector3d(0, 0, distance);
+  camera_.target = facing_.transpose() * target;
+  camera_.eye = facing_.transpose() * (target + Eigen::Vector3d(0, 0, distance));
   camera_.up = Eigen::Vector3d::UnitY();
   // The avatar's front is distance - (front - centre) away: a quarter of that leaves room for a turned head.
   camera_.near = std::max(0.25 * (distance - (front - center.z())), 1e-4);
   camera_.far = distance + 1.5 * all.sizes().norm();
+  // Looking from eye at target (three.js's lookAt, as VIEW.json says).
+  const Eigen::Vector3d back = (camera_.eye - camera_.target).normalized();
+  const Eigen::Vector3d right = camera_.up.cross(back).normalized(), up = back.cross(right);
+  Eigen::Matrix3d rotation;
+  rotation << right.transpose(), up.transpose(), back.transpose();
   view_ = Eigen::Matrix4f::Identity();
-  view_.topRightCorner<3, 1>() = -camera_.eye.cast<float>();
+  view_.topLeftCorner<3, 3>() = rotation.cast<float>();
+  view_.topRightCorner<3, 1>() = -(rotation * camera_.eye).cast<float>();
   projection_ = flipped_perspective(r.field_of_view_deg, aspect, camera_.near, camera_.far);
 }
 
+Eigen::Matrix3d GltfRenderer::world_rotation(const RenderPose& pose) const {
+  // The pose is the avatar's own (yaw to the viewer's right, ...): in the world of a VRM 0.x avatar,
+  // which faces -Z, pitch and roll turn the other way.
+  return facing_.transpose() * gltf_head_rotation(pose.yaw, pose.pitch, pose.roll) * facing_;
+}
+
 Eigen::Matrix4f GltfRenderer::model_view_matrix(const RenderPose& pose) const {
-  // The camera looks down -Z from eye; the pose's translation moves the avatar in head heights; without a
-  // head bone the whole avatar turns about the head's centre.
+  // The pose's translation moves the avatar in camera space, in head heights; without a head bone the
+  // whole avatar turns about the head's centre.
   Eigen::Affine3f m(view_);
-  m.translate((pose.translation * head_height_).cast<float>());
+  m.pretranslate((pose.translation * head_height_).cast<float>());
   if (!has_head_bone_) {
     m.translate(pivot_);
-    m.rotate(rotation_matrix(pose).cast<float>());
+    m.rotate(world_rotation(pose).cast<float>());
     m.translate(-pivot_);
   }
   return m.matrix();
@@ -255,8 +279,7 @@ cv::Mat GltfRenderer::render(const std::vector<Eigen::VectorXd>& mesh_weights, c
     throw std::invalid_argument("head pose must be finite");
   timings_ = {};
   auto start = Clock::now();
-  const Eigen::Matrix3d head =
-      has_head_bone_ ? gltf_head_rotation(pose.yaw, pose.pitch, pose.roll) : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d head = has_head_bone_ ? world_rotation(pose) : Eigen::Matrix3d::Identity();
   poser_.pose(mesh_weights, head);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = Eigen::Vector3f::Constant(-INFINITY);
   for (size_t k = 0; k < scene_.primitives.size(); ++k) {

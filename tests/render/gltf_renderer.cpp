@@ -265,3 +265,30 @@ TEST(GltfRenderer, MtoonLitSideIsTheBaseColourShadowSideTheShadeColourAndItsOutl
     EXPECT_LT(ink[2], 60) << name;
   }
 }
+
+TEST(GltfRenderer, Vrm0AvatarsFaceMinusZAndAreSeenFromThere) {
+  // One single-sided card facing -Z: a VRM 0.x avatar's front, a glTF avatar's back (culled).
+  GltfScene s;
+  s.nodes.resize(1);
+  s.node_order = {0};
+  s.meshes.push_back({"card", {}});
+  GltfMaterial red;
+  red.base_color = {1, 0, 0, 1};
+  s.materials = {red};
+  s.primitives = {quad(-0.5, 0.5, -0.5, 0.5, 0, 0, true)};
+  for (const char* vrm : {"0.x", ""}) {
+    s.vrm = vrm;
+    GltfRenderOptions options;
+    options.framing = Framing::full;
+    options.unlit = true;
+    GltfRenderer renderer(test::gl_context(), s, options);
+    const cv::Mat image = renderer.render({});
+    const int red_pixels = cv::countNonZero(test::foreground(image, options.render.background));
+    if (s.vrm == "0.x") {
+      EXPECT_GT(red_pixels, 0.3 * image.total()) << "VRM 0.x: the camera is on -Z";
+      EXPECT_LT(renderer.camera().eye.z(), renderer.camera().target.z());
+    } else {
+      EXPECT_EQ(red_pixels, 0) << "glTF: seen from +Z, the card's back is culled";
+    }
+  }
+}

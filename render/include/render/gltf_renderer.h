@@ -59,12 +59,12 @@ struct GltfCamera {
 ///
 /// Represents: the scene's primitives as one back-end mesh (a piece per primitive, a material per glTF
 /// material, the decoded textures), a GltfPoser and a fixed camera framed on the rest pose: in front of
-/// the avatar (it faces +Z), on its head bone's box (head: the head; bust: head and shoulders) or on the
-/// whole avatar (full, and any framing of an avatar without a head bone).
-/// The head pose turns the neck and head bones (GltfPoser); without a head bone it turns the whole
-/// avatar about the head's centre. Its translation moves the avatar in head heights, as RenderPose says.
-/// Requires: \p scene and \p context outlive the renderer; one thread.
-/// Ensures: render() returns a new CV_8UC3 image of the options' size; same input, same pixels.
+/// the avatar (glTF avatars face +Z, VRM 0.x ones -Z), on its head bone's box (head: the head; bust: head and
+/// shoulders) or on the whole avatar (full, and any framing of an avatar without a head bone). The head pose
+/// turns the neck and head bones (GltfPoser); without a head bone it turns the whole avatar about the head's
+/// centre. Its translation moves the avatar in head heights, as RenderPose says. Requires: \p scene and \p
+/// context outlive the renderer; one thread. Ensures: render() returns a new CV_8UC3 image of the options'
+/// size; same input, same pixels.
 class GltfRenderer {
  public:
   /// \brief Decodes the textures (one that does not decode is drawn without, with a line in warnings())
@@ -98,10 +98,12 @@ class GltfRenderer {
   void frame_camera();
   void update_uvs(const VrmExpressionEffect* expressions, bool all);
   Eigen::Matrix4f model_view_matrix(const RenderPose& pose) const;
+  Eigen::Matrix3d world_rotation(const RenderPose& pose) const;
 
   const GltfScene& scene_;
   GltfRenderOptions options_;
   GltfPoser poser_;
+  Eigen::Matrix3d facing_;  // world to the frame where the avatar faces +Z (VRM 0.x: a half turn)
   std::unique_ptr<BackEndMesh> mesh_;
   std::unique_ptr<RenderBackEnd> backend_;
   std::vector<int> first_vertex_;                      // per primitive, its first vertex in mesh_
