@@ -44,7 +44,7 @@ PipelineRun::PipelineRun(std::string label, const PipelineConfig& config, const 
   if (avatar.gltf && avatar.gltf_map.mode == GltfDriveMode::pose && avatar.gltf_map.user_map.empty())
     std::fprintf(stderr,
                  "%s: warning: %s has no ARKit blendshapes and no VRM expressions: only its head will move "
-                 "(`toonface avatar-info %s` lists what it has)\n",
+                 "(`toonface clone --source-rig ict --target %s -o DIR` gives it expressions)\n",
                  label_.c_str(), avatar.name().c_str(), avatar.gltf->path.c_str());
   if (stream.camera) {
     const BlendshapeRig face_rig = load_face_rig(data);
