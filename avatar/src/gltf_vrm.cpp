@@ -236,6 +236,10 @@ void read_mtoon1(const json& j, GltfScene& scene) {
     out.outline_width = mode == "none" ? 0.0 : std::max(double_of(m, "outlineWidthFactor", 0.0), 0.0);
     out.outline_screen = mode == "screenCoordinates";
     out.outline_color = rgb_of(m, "outlineColorFactor", {0, 0, 0});
+    // Unity's v runs up, glTF's down: a scroll up in UniVRM is a scroll to smaller v here.
+    out.uv_scroll = {double_of(m, "uvAnimationScrollXSpeedFactor", 0.0),
+                     -double_of(m, "uvAnimationScrollYSpeedFactor", 0.0)};
+    out.uv_turns = double_of(m, "uvAnimationRotationSpeedFactor", 0.0);
   }
 }
 
@@ -260,6 +264,8 @@ void read_mtoon0(const json& vrm, GltfScene& scene) {
       out.outline_width = mode == 0 ? 0.0 : std::max(double_of(f, "_OutlineWidth", 0.0), 0.0) * 0.01;
       out.outline_screen = mode == 2;
       out.outline_color = rgb_of(v, "_OutlineColor", {0, 0, 0});
+      out.uv_scroll = {double_of(f, "_UvAnimScrollX", 0.0), -double_of(f, "_UvAnimScrollY", 0.0)};
+      out.uv_turns = double_of(f, "_UvAnimRotation", 0.0);
     }
   }
 }

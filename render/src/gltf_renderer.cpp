@@ -154,29 +154,41 @@ int GltfRenderer::triangle_count() const { return int(mesh_->triangles.rows()); 
 
 void GltfRenderer::update_uvs(const VrmExpressionEffect* expressions, bool all) {
   // glTF's uv origin is the image's top-left, as the back ends expect. After the first call only the
-  // primitives whose material's transform changed are rewritten.
+  // primitives whose material's transform changed (or is animated) are rewritten.
   bool changed = false;
   for (size_t k = 0; k < scene_.primitives.size(); ++k) {
     const GltfPrimitive& p = scene_.primitives[k];
     if (p.uvs.rows() == 0) continue;
-    Eigen::Vector2d offset(0, 0), scale(1, 1);
-    double rotation = 0;
+    Eigen::Vector2d offset(0, 0), scale(1, 1), scroll(0, 0);
+    double rotation = 0, turn = 0;
     if (p.material >= 0) {
       const GltfMaterial& m = scene_.materials[size_t(p.material)];
       const bool bound = expressions && size_t(p.material) < expressions->uv_offset.size();
       offset = bound ? expressions->uv_offset[size_t(p.material)] : m.uv_offset;
       scale = bound ? expressions->uv_scale[size_t(p.material)] : m.uv_scale;
       rotation = m.uv_rotation;
-      if (!all && offset == uv_offset_[size_t(p.material)] && scale == uv_scale_[size_t(p.material)])
+      if (m.mtoon) {
+        scroll = time_s_ * m.mtoon_shading.uv_scroll;
+        turn =
+            2 * M_PI * (time_s_ * m.mtoon_shading.uv_turns - std::floor(time_s_ * m.mtoon_shading.uv_turns));
+      }
+      const bool animated =
+          m.mtoon && (m.mtoon_shading.uv_scroll != Eigen::Vector2d::Zero() || m.mtoon_shading.uv_turns != 0);
+      if (!all && !animated && offset == uv_offset_[size_t(p.material)] &&
+          scale == uv_scale_[size_t(p.material)])
         continue;
     } else if (!all) {
       continue;
     }
     const Eigen::Rotation2Dd r(-rotation);  // KHR_texture_transform rotates UVs clockwise
+    // MToon: uv + scroll, turned about the centre (UniVRM's turn, mirrored into glTF's v-down frame).
+    const Eigen::Rotation2Dd spin(-turn);
+    const Eigen::Vector2d centre(0.5, 0.5);
     for (Eigen::Index v = 0; v < p.uvs.rows(); ++v) {
       const Eigen::Vector2d uv = offset + r * scale.cwiseProduct(p.uvs.row(v).transpose());
-      mesh_->uvs[2 * size_t(first_vertex_[k] + v)] = float(uv.x());
-      mesh_->uvs[2 * size_t(first_vertex_[k] + v) + 1] = float(uv.y());
+      const Eigen::Vector2d animated = spin * (uv + scroll - centre) + centre;
+      mesh_->uvs[2 * size_t(first_vertex_[k] + v)] = float(animated.x());
+      mesh_->uvs[2 * size_t(first_vertex_[k] + v) + 1] = float(animated.y());
     }
     changed = true;
   }

@@ -292,3 +292,27 @@ TEST(GltfRenderer, Vrm0AvatarsFaceMinusZAndAreSeenFromThere) {
     }
   }
 }
+
+TEST(GltfRenderer, MtoonUvAnimationSampleScrollsAndTurnsWithTime) {
+  TOONFACE_REQUIRE_DATA("avatars/vrm-samples/VRMC_materials_mtoon_UV_Animation_Test");
+  const GltfScene s = test::vrm_sample("VRMC_materials_mtoon_UV_Animation_Test");
+  int animated = 0;
+  for (const GltfMaterial& m : s.materials)
+    animated += m.mtoon && (m.mtoon_shading.uv_scroll.norm() > 0 || m.mtoon_shading.uv_turns != 0);
+  EXPECT_EQ(animated, 3);  // ScrollX, ScrollY, ScrollRot
+  GltfRenderOptions options;
+  options.framing = Framing::full;
+  GltfRenderer renderer(test::gl_context(), s, options);
+  const cv::Mat at0 = renderer.render({}).clone();
+  renderer.set_time(0.25);
+  const cv::Mat later = renderer.render({}).clone();
+  renderer.set_time(0.0);
+  const cv::Mat again = renderer.render({});
+  maybe_save("mtoon_uv_0", at0);
+  maybe_save("mtoon_uv_025", later);
+  cv::Mat diff;
+  cv::absdiff(at0, later, diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 40), 500) << "the arrows move with time";
+  cv::absdiff(at0, again, diff);
+  EXPECT_EQ(cv::countNonZero(diff.reshape(1)), 0) << "the same time, the same picture";
+}

@@ -70,6 +70,10 @@ struct GltfMtoon {
   double outline_width = 0;
   bool outline_screen = false;
   Eigen::Vector3d outline_color{0, 0, 0};  ///< linear RGB
+  /// UV animation, per second: a scroll (glTF's uv units) and turns about (0.5, 0.5), as UniVRM does it
+  /// in glTF's uv frame (v down); the mask texture is not read.
+  Eigen::Vector2d uv_scroll{0, 0};
+  double uv_turns = 0;
 };
 
 /// \brief The parts of a material toonface draws.

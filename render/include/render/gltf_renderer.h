@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -77,13 +78,16 @@ class GltfRenderer {
 
   /// \brief Draws the avatar with \p mesh_weights (per mesh, per morph target; shorter vectors mean
   /// zeros) at \p pose, with the material UV transforms of \p expressions (VRM texture transform binds)
-  /// or, without, the materials' own.
+  /// or, without, the materials' own, and MToon's UV animation at the time set_time() gave.
   /// \throw std::invalid_argument for weights or a pose that are not finite.
   cv::Mat render(const std::vector<Eigen::VectorXd>& mesh_weights, const RenderPose& pose = {},
                  const VrmExpressionEffect* expressions = nullptr);
   /// \brief As render(), then draws \p overlay over it.
   cv::Mat render(const std::vector<Eigen::VectorXd>& mesh_weights, const RenderPose& pose,
                  const VrmExpressionEffect* expressions, const RenderOverlay& overlay);
+
+  /// \brief The time of the next frames, in seconds (MToon UV animation). Starts at 0.
+  void set_time(double seconds) { time_s_ = std::isfinite(seconds) ? seconds : 0.0; }
 
   /// \brief The camera of every frame (for drawing the same view elsewhere, e.g. three.js).
   const GltfCamera& camera() const { return camera_; }
@@ -114,6 +118,7 @@ class GltfRenderer {
   Eigen::Matrix4f view_ = Eigen::Matrix4f::Identity(), projection_ = Eigen::Matrix4f::Identity();
   Eigen::Vector3f pivot_ = Eigen::Vector3f::Zero();  // the head's centre
   float head_height_ = 1;
+  double time_s_ = 0;
   bool has_head_bone_ = false;
   float mtoon_ink_px_ = 0;  // the widest MToon outline (0: none) and its colour (BGR)
   cv::Vec3b mtoon_ink_bgr_{0, 0, 0};

@@ -52,6 +52,10 @@ class AvatarView {
 
   /// \brief The avatar alone, of the last render() (valid until the next call).
   const cv::Mat& avatar_image() const { return avatar_; }
+  /// \brief The stream time of the next frames, in seconds (animated materials, e.g. MToon's UV scroll).
+  void set_time(double seconds) {
+    if (gltf_) gltf_->set_time(seconds);
+  }
   /// \brief Whether the landmarks are drawn on the camera frame beside the avatar (default true).
   void set_landmarks_shown(bool shown) { landmarks_shown_ = shown; }
   /// \brief The text lines drawn over the avatar (change them between frames).
