@@ -142,6 +142,7 @@ void SoftRasterizer::queue(int first, int count) {
 
 template <typename Fragment>
 inline void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fragment fragment) {
+  const int id = t + 1;
   const int* tri = triangles_ + 3 * size_t(t);
   const Clip* v[3] = {&clip_[size_t(tri[0])], &clip_[size_t(tri[1])], &clip_[size_t(tri[2])]};
   const bool inside = v[0]->z >= -v[0]->w && v[1]->z >= -v[1]->w && v[2]->z >= -v[2]->w;
@@ -151,20 +152,17 @@ inline void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fra
     if (hi < float(band.y0) - 1.f || lo > float(band.y1) + 1.f) return;
     const float x[3] = {v[0]->sx, v[1]->sx, v[2]->sx}, y[3] = {v[0]->sy, v[1]->sy, v[2]->sy};
     const float z[3] = {v[0]->sz, v[1]->sz, v[2]->sz};
-    raster_triangle(x, y, z, cull_back, band, fragment);
+    raster_triangle(x, y, z, id, cull_back, band, fragment);
   } else {
     const Clip in[3] = {*v[0], *v[1], *v[2]};
-    draw_clipped(in, cull_back, band, fragment);
+    draw_clipped(in, id, cull_back, band, fragment);
   }
 }
 
 void SoftRasterizer::raster_band(Band& band) {
-  int id = 0;
-  // Opaque fragments: LESS against the buffer; z < 0 is in front of the near plane. One per triangle
-  // with its id by value (a captured reference could alias the ids written).
+  // Opaque fragments: LESS against the buffer; z < 0 is in front of the near plane.
   struct Opaque {
-    std::int32_t id;
-    bool operator()(int px, float z, float* depth, std::int32_t* ids, int) const {
+    bool operator()(int px, float z, float* depth, std::int32_t* ids, std::int32_t id, int) const {
       if (!(z < depth[px] && z >= 0.f)) return false;
       depth[px] = z;
       ids[px] = id;
@@ -173,7 +171,7 @@ void SoftRasterizer::raster_band(Band& band) {
   };
   // Masked fragments: as opaque, if the material's alpha there reaches its cutoff.
   const float sx = 2.f / width_, sy = 2.f / height_;
-  auto masked = [&](int px, float z, float* depth, std::int32_t* ids, int py) {
+  auto masked = [&](int px, float z, float* depth, std::int32_t* ids, std::int32_t id, int py) {
     if (!(z < depth[px] && z >= 0.f)) return false;
     const Planes& p = band.planes[size_t(id - 1)];
     float texel[4];
@@ -186,8 +184,7 @@ void SoftRasterizer::raster_band(Band& band) {
   };
   for (const auto& [first, count] : ranges_)
     for (int t = first; t < first + count; ++t) {
-      id = t + 1;
-      const Opaque opaque{id};
+      const Opaque opaque;
       if (!any_flags_) {
         draw_triangle(t, true, band, opaque);
         continue;
@@ -205,8 +202,7 @@ void SoftRasterizer::raster_band(Band& band) {
 
 void SoftRasterizer::blend_band(cv::Mat& bgr, const ToonShading& shading, Band& band) {
   // Back to front, each fragment in front of what is drawn shaded and blended over it (no depth write).
-  int id = 0;
-  auto blended = [&](int px, float z, float* depth, std::int32_t*, int py) {
+  auto blended = [&](int px, float z, float* depth, std::int32_t*, std::int32_t id, int py) {
     if (!(z < depth[px] && z >= 0.f)) return false;
     float rgba[4];
     if (!shade_pixel(id - 1, band.planes[size_t(id - 1)], px, py, shading, rgba)) return false;
@@ -218,7 +214,6 @@ void SoftRasterizer::blend_band(cv::Mat& bgr, const ToonShading& shading, Band& 
     return true;
   };
   for (const auto& [depth, t] : blended_) {
-    id = t + 1;
     if (band.plane_frame[size_t(t)] != frame_) setup_planes(t, band);
     draw_triangle(t, !material_flags_[size_t(triangle_material_[size_t(t)])].double_sided, band, blended);
   }
@@ -260,7 +255,7 @@ void SoftRasterizer::finish(cv::Mat* bgr, const ToonShading& shading) {
 }
 
 template <typename Fragment>
-void SoftRasterizer::draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment fragment) {
+void SoftRasterizer::draw_clipped(const Clip* in, int id, bool cull_back, Band& band, Fragment fragment) {
   // Near plane (z >= -w) in clip space; the polygon (up to 4 vertices) goes out as a fan.
   float px[4], py[4], pz[4], pw[4];
   int n = 0;
@@ -288,13 +283,13 @@ void SoftRasterizer::draw_clipped(const Clip* in, bool cull_back, Band& band, Fr
   for (int i = 1; i + 1 < n; ++i) {
     const float x[3] = {sx[0], sx[i], sx[i + 1]}, y[3] = {sy[0], sy[i], sy[i + 1]};
     const float z[3] = {sz[0], sz[i], sz[i + 1]};
-    raster_triangle(x, y, z, cull_back, band, fragment);
+    raster_triangle(x, y, z, id, cull_back, band, fragment);
   }
 }
 
 template <typename Fragment>
-void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const float* fz, bool cull_back,
-                                     Band& band, Fragment fragment) {
+void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const float* fz, int id,
+                                     bool cull_back, Band& band, Fragment fragment) {
   std::int64_t X[3], Y[3];
   for (int i = 0; i < 3; ++i) {
     X[i] = to_fixed(fx[i]);
@@ -359,7 +354,7 @@ void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const flo
     float z = static_cast<float>(z_row0 + (py - by0) * dzdy);
     const float step_z = static_cast<float>(dzdx);
     for (int px = bx0; px <= bx1; ++px, z += step_z) {
-      if ((w0 | w1 | w2) >= 0 && fragment(px, z, depth, ids, py)) any = true;
+      if ((w0 | w1 | w2) >= 0 && fragment(px, z, depth, ids, id, py)) any = true;
       w0 -= e12.dy * step, w1 -= e20.dy * step, w2 -= e01.dy * step;
     }
     e12.value += e12.dx * step, e20.value += e20.dx * step, e01.value += e01.dx * step;

@@ -78,13 +78,13 @@ class SoftRasterizer final : public RenderBackEnd {
   // Rasterizes the queued triangles and, when bgr is given, shades what is visible into it.
   void finish(cv::Mat* bgr, const ToonShading& shading);
   void raster_band(Band& band);
-  // Rasterizes one triangle (window coordinates), calling fragment(px, z, depth_row, ids_row, py) for
+  // Rasterizes one triangle (window coordinates), calling fragment(px, z, depth_row, ids_row, id, py) for
   // each covered pixel; fragment returns whether it drew.
   template <typename Fragment>
-  void raster_triangle(const float* x, const float* y, const float* z, bool cull_back, Band& band,
+  void raster_triangle(const float* x, const float* y, const float* z, int id, bool cull_back, Band& band,
                        Fragment fragment);
   template <typename Fragment>
-  void draw_clipped(const Clip* in, bool cull_back, Band& band, Fragment fragment);
+  void draw_clipped(const Clip* in, int id, bool cull_back, Band& band, Fragment fragment);
   template <typename Fragment>
   void draw_triangle(int t, bool cull_back, Band& band, Fragment fragment);
   void blend_band(cv::Mat& bgr, const ToonShading& shading, Band& band);
