@@ -28,6 +28,14 @@ namespace {
 constexpr const char* kGlbName = "avatar.glb";
 constexpr const char* kJsonName = "avatar.json";
 
+// avatar.json in \p folder. \throw std::runtime_error if it cannot be written.
+void write_avatar_json(const std::string& folder, const nlohmann::json& j) {
+  const std::string json_path = (fs::path(folder) / kJsonName).string();
+  std::ofstream out(json_path);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error("cannot write '" + json_path + "'");
+}
+
 /// Appends raw bytes to the buffer, 4-byte aligned, and returns the buffer view's index.
 int add_view(tinygltf::Model& model, const void* data, size_t bytes, int target) {
   std::vector<unsigned char>& buf = model.buffers[0].data;
@@ -335,10 +343,7 @@ void save_avatar(const BlendshapeRig& rig, const std::string& folder, const Avat
   j["source_shape_names"] = rig.expressions.names;
   j["source"] = info.source;
   j["parameters"] = info.parameters;
-  const std::string json_path = (fs::path(folder) / kJsonName).string();
-  std::ofstream out(json_path);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error("cannot write '" + json_path + "'");
+  write_avatar_json(folder, j);
   if (options.write_obj) {
     const fs::path obj = fs::path(folder) / "obj";
     fs::create_directories(obj, ec);
@@ -412,10 +417,7 @@ GltfEditResult save_gltf_avatar(const BlendshapeRig& rig, const GltfScene& scene
   j["source_shape_names"] = rig.expressions.names;
   j["source"] = info.source;
   j["parameters"] = info.parameters;
-  const std::string json_path = (fs::path(folder) / kJsonName).string();
-  std::ofstream out(json_path);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error("cannot write '" + json_path + "'");
+  write_avatar_json(folder, j);
   return result;
 }
 

@@ -74,6 +74,14 @@ Framing parse_framing(const std::string& name) {
   throw std::invalid_argument("unknown framing '" + name + "': use head, bust or full");
 }
 
+Eigen::Vector2d project_to_image(const GltfCamera& c, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d back = (c.eye - c.target).normalized(), right = c.up.cross(back).normalized();
+  const Eigen::Vector3d up = back.cross(right), d = p - c.eye;
+  const double depth = -d.dot(back);
+  const double t = std::tan(c.fov_y_deg * M_PI / 360.0), aspect = double(c.width) / c.height;
+  return {(d.dot(right) / depth / t / aspect + 1) * c.width / 2, (1 - d.dot(up) / depth / t) * c.height / 2};
+}
+
 GltfRenderer::GltfRenderer(GlContext& context, const GltfScene& scene, const GltfRenderOptions& options)
     : scene_(scene),
       options_(options),

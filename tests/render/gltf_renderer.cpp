@@ -62,15 +62,10 @@ TEST(GltfRenderer, ReadyPlayerMeBustIsFramedOnTheHeadAndFollowsJawAndHead) {
 
 namespace {
 
-// Where a world point lands in the image of \p c (threejs-check.md's VIEW.json formula).
+// The pixel a world point lands in.
 cv::Point project(const GltfCamera& c, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d f = (c.target - c.eye).normalized(), r = c.up.cross(c.eye - c.target).normalized();
-  const Eigen::Vector3d u = (c.eye - c.target).normalized().cross(r);
-  const Eigen::Vector3d d = p - c.eye;
-  const double x = d.dot(r), y = d.dot(u), z = -d.dot(f);
-  const double t = std::tan(c.fov_y_deg * M_PI / 360.0), aspect = double(c.width) / c.height;
-  return {int(std::floor((x / -z / t / aspect + 1) * c.width / 2)),
-          int(std::floor((1 - y / -z / t) * c.height / 2))};
+  const Eigen::Vector2d q = project_to_image(c, p);
+  return {int(std::floor(q.x())), int(std::floor(q.y()))};
 }
 
 // A quad [x0, x1] x [y0, y1] at depth z, facing +Z (or -Z when flipped), as one primitive of node 0.

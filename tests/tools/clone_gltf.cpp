@@ -91,13 +91,8 @@ const Points& target(const GltfScene& scene, int mesh, const std::string& name) 
 }
 
 cv::Point project(const GltfCamera& c, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d f = (c.target - c.eye).normalized(), r = c.up.cross(c.eye - c.target).normalized();
-  const Eigen::Vector3d u = (c.eye - c.target).normalized().cross(r);
-  const Eigen::Vector3d d = p - c.eye;
-  const double x = d.dot(r), y = d.dot(u), z = -d.dot(f);
-  const double t = std::tan(c.fov_y_deg * M_PI / 360.0), aspect = double(c.width) / c.height;
-  return {int(std::floor((x / -z / t / aspect + 1) * c.width / 2)),
-          int(std::floor((1 - y / -z / t) * c.height / 2))};
+  const Eigen::Vector2d q = project_to_image(c, p);
+  return {int(std::floor(q.x())), int(std::floor(q.y()))};
 }
 
 }  // namespace

@@ -56,6 +56,10 @@ struct GltfCamera {
   double near = 0.01, far = 100;
 };
 
+/// \brief Where the world point \p p lands in \p camera's image, in pixels (column, row; pixel (i, j)
+/// covers [i, i+1) x [j, j+1)), as threejs-check.md's VIEW.json says. \pre p is in front of the camera.
+Eigen::Vector2d project_to_image(const GltfCamera& camera, const Eigen::Vector3d& p);
+
 /// \brief Draws one GltfScene for per-mesh morph weights and a head pose.
 ///
 /// Represents: the scene's primitives as one back-end mesh (a piece per primitive, a material per glTF
