@@ -10,6 +10,7 @@
 #include <avatar/gltf_pose.h>
 #include <avatar/gltf_scene.h>
 
+#include "file_bytes.h"
 #include "meshopt_glb.h"
 #include "test_data.h"
 
@@ -168,15 +169,8 @@ std::string error_of(const std::function<void()>& f) {
   return "";
 }
 
-std::vector<std::uint8_t> read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-}
+const auto& read_bytes = test::read_file_bytes;
+const auto& write_bytes = test::write_file_bytes;
 
 }  // namespace
 

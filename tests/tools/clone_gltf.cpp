@@ -10,6 +10,7 @@
 #include <avatar/gltf_scene.h>
 #include <render/gltf_renderer.h>
 
+#include "file_bytes.h"
 #include "meshopt_glb.h"
 #include "render_helpers.h"
 #include "run_command.h"
@@ -32,15 +33,8 @@ namespace {
 
 const char* kRpm = "avatars/rpm-brunette-t.glb";
 
-std::vector<std::uint8_t> read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-}
+const auto& read_bytes = test::read_file_bytes;
+const auto& write_bytes = test::write_file_bytes;
 
 /// A .glb's JSON and binary chunk.
 std::pair<json, std::vector<std::uint8_t>> split_glb(const std::vector<std::uint8_t>& glb) {
