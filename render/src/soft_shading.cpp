@@ -231,31 +231,32 @@ bool SoftRasterizer::surface_texel(int triangle, const Planes& p, float ndc_x, f
 inline void SoftRasterizer::light(const BackEndMaterial& m, const ToonShading& shading, const float* texel,
                                   float ndl, float lit, float high, float spec, float rim,
                                   float rgb[3]) const {
-  static constexpr float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
-  const float mtoon =
-      m.mtoon && !shading.toon && !m.unlit
-          ? std::clamp((ndl - m.shade_lo) / std::max(m.shade_hi - m.shade_lo, 1e-4f), 0.f, 1.f)
-          : 0.f;
-  for (int k = 0; k < 3; ++k) {
-    const float albedo = m.base_color[k] * texel[k];
-    float col;
-    if (m.unlit) {
-      col = albedo;
-    } else if (shading.toon) {
-      // The toon ramp of the fragment shader.
-      const float shadow = albedo * shadow_tint[k];
-      col = shadow + (albedo - shadow) * lit;
-      const float bright = std::min(albedo * 1.05f + 0.025f, 1.f);
+  // One mode per call, then its channel loop (the branches stay out of the loop).
+  float albedo[3];
+  for (int k = 0; k < 3; ++k) albedo[k] = m.base_color[k] * texel[k];
+  if (m.unlit) {
+    for (int k = 0; k < 3; ++k) rgb[k] = albedo[k] + m.emissive[k];
+  } else if (shading.toon) {
+    // The toon ramp of the fragment shader.
+    static constexpr float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
+    for (int k = 0; k < 3; ++k) {
+      const float shadow = albedo[k] * shadow_tint[k];
+      float col = shadow + (albedo[k] - shadow) * lit;
+      const float bright = std::min(albedo[k] * 1.05f + 0.025f, 1.f);
       col += (bright - col) * (0.5f * high);
       col += 0.10f * spec * lit;
       col += (col * 0.85f + 0.15f - col) * (0.25f * rim * lit);
-    } else if (m.mtoon) {
-      const float shade = m.shade_color[k] * texel[k];
-      col = shade + (albedo - shade) * mtoon;
-    } else {
-      col = albedo * (shading.ambient + (1.f - shading.ambient) * std::max(ndl, 0.f));
+      rgb[k] = col + m.emissive[k];
     }
-    rgb[k] = col + m.emissive[k];
+  } else if (m.mtoon) {
+    const float t = std::clamp((ndl - m.shade_lo) / std::max(m.shade_hi - m.shade_lo, 1e-4f), 0.f, 1.f);
+    for (int k = 0; k < 3; ++k) {
+      const float shade = m.shade_color[k] * texel[k];
+      rgb[k] = shade + (albedo[k] - shade) * t + m.emissive[k];
+    }
+  } else {
+    const float diffuse = shading.ambient + (1.f - shading.ambient) * std::max(ndl, 0.f);
+    for (int k = 0; k < 3; ++k) rgb[k] = albedo[k] * diffuse + m.emissive[k];
   }
 }
 
