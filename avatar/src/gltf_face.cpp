@@ -193,8 +193,15 @@ std::vector<Points> gltf_face_local_deltas(const GltfFace& face, const Points& w
   for (std::size_t i = 0; i + 1 < face.first_vertex.size(); ++i) {
     const int at = face.first_vertex[i], count = face.first_vertex[i + 1] - at;
     Points local(count, 3);
-    for (int v = 0; v < count; ++v)
+    for (int v = 0; v < count; ++v) {
       local.row(v) = face.to_world[std::size_t(at + v)].partialPivLu().solve(world.row(at + v).transpose());
+      // A badly conditioned skin (huge or nearly flat joint matrices) would write NaN or infinite targets
+      // (the file stores them as 32-bit floats).
+      if (!local.row(v).allFinite() || local.row(v).cwiseAbs().maxCoeff() > 1e30)
+        throw std::runtime_error(
+            "mesh '" + face.name + "' vertex " + std::to_string(at + v) +
+            ": its rest skin matrix cannot be inverted (the morph target would not be finite)");
+    }
     out.push_back(std::move(local));
   }
   return out;

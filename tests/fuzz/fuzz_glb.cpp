@@ -12,6 +12,7 @@
 #include "fuzz_input.h"
 
 #include <algorithm>
+#include <cstdio>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace toonface;
@@ -33,11 +34,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       GltfScene edited;
       try {
         edited = load_gltf_scene(out.bytes, "edited", "");
-      } catch (const std::exception&) {
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "fuzz_glb: the edited copy does not load: %s\n", e.what());
         __builtin_trap();
       }
       const std::vector<std::string>& names = edited.meshes.at(std::size_t(face.mesh)).target_names;
-      if (std::find(names.begin(), names.end(), "jawOpen") == names.end()) __builtin_trap();
+      if (std::find(names.begin(), names.end(), "jawOpen") == names.end()) {
+        std::fprintf(stderr, "fuzz_glb: the edited copy has no jawOpen on the face mesh\n");
+        __builtin_trap();
+      }
     });
   });
   return 0;
