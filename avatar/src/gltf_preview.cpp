@@ -72,6 +72,13 @@ Image preview_gltf_faces(const GltfScene& scene, const GltfDriveMap& map,
       if (warnings) warnings->push_back(std::string(e.what()) + ": drawn without it");
     }
   }
+  // VRM 0.x avatars face -Z: seen from there (a half turn about Y), their pitch and roll mirrored.
+  const bool turned = scene.vrm == "0.x";
+  auto facing = [&](const Points& p) {
+    Points q = p;
+    if (turned) q.col(0) = -q.col(0), q.col(2) = -q.col(2);
+    return q;
+  };
   GltfPoser poser(scene);
   Eigen::AlignedBox3d box = poser.head_box();
   if (box.isEmpty())
@@ -79,13 +86,21 @@ Image preview_gltf_faces(const GltfScene& scene, const GltfDriveMap& map,
       for (Eigen::Index v = 0; v < p.rows(); ++v) box.extend(p.row(v).transpose());
   BoundingBox framed;
   framed.min = box.min(), framed.max = box.max();
+  if (turned) {
+    framed.min.x() = -box.max().x(), framed.max.x() = -box.min().x();
+    framed.min.z() = -box.max().z(), framed.max.z() = -box.min().z();
+  }
   const PreviewView view = PreviewView::framing(framed, width, height);
   std::vector<Image> shots;
   for (const PreviewFace& f : faces) {
     const VrmExpressionEffect fx =
         evaluate_vrm_expressions(scene, vrm_expression_weights(scene, map, f.weights));
-    poser.pose(morph_weights(scene, map, f.weights), gltf_head_rotation(f.yaw, f.pitch, f.roll));
-    shots.push_back(preview_gltf(scene, poser.positions(), textures, view, &fx));
+    const double sign = turned ? -1.0 : 1.0;
+    poser.pose(morph_weights(scene, map, f.weights),
+               gltf_head_rotation(f.yaw, sign * f.pitch, sign * f.roll));
+    std::vector<Points> seen;
+    for (const Points& p : poser.positions()) seen.push_back(facing(p));
+    shots.push_back(preview_gltf(scene, seen, textures, view, &fx));
   }
   return hstack(shots);
 }
