@@ -103,8 +103,8 @@ void BM_Pipeline(benchmark::State& state) {
   state.counters["render_ms"] = render / n;
   state.counters["cpu_ms"] = cpu / n;
   state.counters["tracked"] = double(tracked) / n;
-  state.SetLabel(std::string(clips[state.range(0)]) + (config.view.side_by_side ? " side-by-side" : "") + " " +
-                 avatar.name());
+  state.SetLabel(std::string(clips[state.range(0)]) + (config.view.side_by_side ? " side-by-side" : "") +
+                 " " + avatar.name());
 }
 BENCHMARK(BM_Pipeline)
     ->ArgNames({"clip", "side", "avatar"})
