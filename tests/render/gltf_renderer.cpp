@@ -84,14 +84,20 @@ GltfPrimitive quad(double x0, double x1, double y0, double y1, double z, int mat
   return p;
 }
 
+// A scene of one root node whose mesh \p name holds the primitives the test adds.
+GltfScene one_node_scene(const std::string& name) {
+  GltfScene s;
+  s.nodes.resize(1);
+  s.node_order = {0};
+  s.meshes.push_back({name, {}});
+  return s;
+}
+
 // An opaque red wall; in front of it a half-transparent blue card (left), a masked green card whose
 // texture is transparent in its top half (right), and two back-facing cards: single-sided (culled) and
 // double-sided (drawn, yellow).
 GltfScene material_scene() {
-  GltfScene s;
-  s.nodes.resize(1);
-  s.node_order = {0};
-  s.meshes.push_back({"cards", {}});
+  GltfScene s = one_node_scene("cards");
   GltfMaterial red, blue, green, hidden, yellow;
   red.base_color = {1, 0, 0, 1};
   blue.base_color = {0, 0, 1, 0.5};
@@ -222,10 +228,7 @@ TEST(GltfRenderer, CpuAndGlBackEndsDrawTheSameAvatar) {
 
 TEST(GltfRenderer, MtoonLitSideIsTheBaseColourShadowSideTheShadeColourAndItsOutlineIsInked) {
   // Two cards facing the camera, one with normals towards the key light, one away from it.
-  GltfScene s;
-  s.nodes.resize(1);
-  s.node_order = {0};
-  s.meshes.push_back({"cards", {}});
+  GltfScene s = one_node_scene("cards");
   GltfMaterial toon;
   toon.base_color = {0.8, 0.8, 0.8, 1};
   toon.mtoon = true;
@@ -263,10 +266,7 @@ TEST(GltfRenderer, MtoonLitSideIsTheBaseColourShadowSideTheShadeColourAndItsOutl
 
 TEST(GltfRenderer, Vrm0AvatarsFaceMinusZAndAreSeenFromThere) {
   // One single-sided card facing -Z: a VRM 0.x avatar's front, a glTF avatar's back (culled).
-  GltfScene s;
-  s.nodes.resize(1);
-  s.node_order = {0};
-  s.meshes.push_back({"card", {}});
+  GltfScene s = one_node_scene("card");
   GltfMaterial red;
   red.base_color = {1, 0, 0, 1};
   s.materials = {red};

@@ -12,18 +12,6 @@
 #include <string>
 
 namespace toonface::cli {
-namespace {
-
-cv::Size parse_compare_size(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
-      h < 16 || w > 4096 || h > 4096)
-    throw std::invalid_argument("--size '" + text + "': use WIDTHxHEIGHT, e.g. 400x400 (16 to 4096)");
-  return {w, h};
-}
-
-}  // namespace
 
 void add_compare_threejs_command(CLI::App& app) {
   struct Args {
@@ -45,7 +33,8 @@ void add_compare_threejs_command(CLI::App& app) {
   cmd->add_option("--check-glb", args->check_glb, "the check-glb script (default: the source tree's)");
   cmd->add_option("--keep", args->keep, "folder to keep VIEW.json and three.js's PNGs in");
   cmd->callback([args] {
-    const cv::Size size = parse_compare_size(args->size);
+    const auto [width, height] = parse_size(args->size, 4096, 4096);
+    const cv::Size size(width, height);
     ThreejsComparisonOptions options;
     options.check_glb = args->check_glb.empty() ? project_root() + "/tools/check-glb" : args->check_glb;
     options.width = size.width;

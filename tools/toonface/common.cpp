@@ -31,6 +31,16 @@ std::optional<std::string> find_data_dir(const std::string& flag) {
   return std::nullopt;
 }
 
+std::pair<int, int> parse_size(const std::string& text, int max_width, int max_height) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
+      h < 16 || w > max_width || h > max_height)
+    throw std::invalid_argument("--size '" + text + "': use WIDTHxHEIGHT, e.g. 640x480 (16 to " +
+                                std::to_string(max_width) + " x " + std::to_string(max_height) + ")");
+  return {w, h};
+}
+
 void write_report(const nlohmann::json& report, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write report '" + path + "'");

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace toonface::cli {
 
@@ -14,6 +15,10 @@ std::optional<std::string> find_data_dir(const std::string& flag = "");
 
 /// \brief The project's source root (for committed annotations and models under it).
 std::string project_root();
+
+/// \brief A WIDTHxHEIGHT flag value (e.g. "640x480"), each side 16 to its maximum.
+/// \throw std::invalid_argument naming the value and the accepted range.
+std::pair<int, int> parse_size(const std::string& text, int max_width, int max_height);
 
 /// \brief Writes \p report as pretty JSON. \throw std::runtime_error if the file cannot be written.
 void write_report(const nlohmann::json& report, const std::string& path);

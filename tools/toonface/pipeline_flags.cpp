@@ -2,6 +2,7 @@
 #include "pipeline_flags.h"
 
 #include "blink_flags.h"
+#include "common.h"
 #include "face_flags.h"
 
 #include <pipeline/avatar_loading.h>
@@ -18,12 +19,8 @@ namespace toonface::cli {
 
 namespace {
 
-cv::Size parse_size(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
-      h < 16 || w > 7680 || h > 4320)
-    throw std::invalid_argument("size '" + text + "': use WIDTHxHEIGHT, e.g. 640x480 (16 to 7680 x 4320)");
+cv::Size parse_view_size(const std::string& text) {
+  const auto [w, h] = parse_size(text, 7680, 4320);
   return {w, h};
 }
 
@@ -65,7 +62,7 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
   cmd.add_option("--record", flags.record, "mp4 to write (the shown frames at the source's rate)");
   cmd.add_option("--weights", flags.weights, "weights CSV to write (Live Link Face layout)");
   cmd.add_option("--size", flags.size, "the avatar's image size, WIDTHxHEIGHT (default 400x300)")
-      ->check(checked_by(parse_size));
+      ->check(checked_by(parse_view_size));
   cmd.add_option("--raw-video", flags.raw_video,
                  "raw frames to a file, or - for stdout (size and rate printed on stderr), e.g. "
                  "`--raw-video - | ffmpeg -f rawvideo -pix_fmt bgr24 -s WxH -r FPS -i - out.mp4`");
@@ -113,7 +110,7 @@ PipelineConfig pipeline_config(const PipelineFlags& flags) {
   c.puppeteer.tracker = flags.tracker;
   c.puppeteer.blink = flags.blink;
   c.puppeteer.tracking = flags.tracking;
-  c.view.size = parse_size(flags.size);
+  c.view.size = parse_view_size(flags.size);
   c.view.side_by_side = flags.side_by_side;
   c.view.framing = parse_framing(flags.framing);
   c.view.toon = flags.toon;
@@ -124,7 +121,7 @@ PipelineConfig pipeline_config(const PipelineFlags& flags) {
   c.outputs.raw_video_options.format = parse_video_pixel_format(flags.raw_video_format);
   c.outputs.virtual_camera = flags.virtual_camera;
   c.outputs.virtual_camera_options.format = parse_video_pixel_format(flags.virtual_camera_format);
-  const cv::Size camera = parse_size(flags.virtual_camera_size);
+  const cv::Size camera = parse_view_size(flags.virtual_camera_size);
   c.outputs.virtual_camera_options.width = camera.width;
   c.outputs.virtual_camera_options.height = camera.height;
   c.outputs.virtual_camera_shown_frame = flags.virtual_camera_view == "shown";

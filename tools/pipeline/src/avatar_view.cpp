@@ -38,6 +38,10 @@ AvatarView::~AvatarView() = default;
 void AvatarView::make_renderer() {
   overlay_.text = options_.text;
   if (model_.gltf) {
+    // Only expressions with texture transform binds need evaluating here: their morph binds are already
+    // in the weights (drive_weights()).
+    for (const VrmExpression& e : model_.gltf->expressions)
+      uv_binds_ = uv_binds_ || !e.texture_transforms.empty();
     GltfRenderOptions g;
     g.render = render_options(options_);
     g.framing = options_.framing;
@@ -55,7 +59,7 @@ const cv::Mat& AvatarView::render(const Eigen::VectorXd& weights, const ArkitWei
     const GltfScene& scene = *model_.gltf;
     // VRM texture transform binds (e.g. an eye texture's offset per expression) follow the expressions.
     VrmExpressionEffect effect;
-    const bool binds = !scene.expressions.empty();
+    const bool binds = uv_binds_;
     if (binds)
       effect = evaluate_vrm_expressions(scene, vrm_expression_weights(scene, model_.gltf_map, arkit));
     avatar_ = gltf_->render(mesh_weights(scene, weights), pose, binds ? &effect : nullptr, overlay_);

@@ -76,6 +76,7 @@ class AvatarView {
   const Avatar& model_;
   std::unique_ptr<RigRenderer> rig_;  // one of the two
   std::unique_ptr<GltfRenderer> gltf_;
+  bool uv_binds_ = false;  // some VRM expression moves a material's uvs
   RenderOverlay overlay_;
   cv::Mat avatar_, frame_;
   bool landmarks_shown_ = true;
