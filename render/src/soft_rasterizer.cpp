@@ -7,6 +7,11 @@
 #include <algorithm>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace toonface {
 
@@ -19,6 +24,19 @@ constexpr float kMaxCoord = float(1 << 20);  // window coordinates clamped to +-
 // Rounds to the nearest fixed-point value (ties away from zero) without a libm call.
 std::int64_t to_fixed(float v) { return static_cast<std::int64_t>(v * kSub + (v >= 0 ? 0.5f : -0.5f)); }
 
+// Opaque fragments: LESS against the buffer; z < 0 is in front of the near plane.
+struct OpaqueFragment {
+  bool operator()(int px, float z, float* depth, std::int32_t* ids, std::int32_t id, int) const {
+    if (!(z < depth[px] && z >= 0.f)) return false;
+    depth[px] = z;
+    ids[px] = id;
+    return true;
+  }
+};
+
+// Rows are padded by this many pixels so that four-pixel loads and stores never leave the row.
+constexpr int kRowPadding = 4;
+
 }  // namespace
 
 SoftRasterizer::SoftRasterizer(const BackEndMesh& mesh, int width, int height, int threads)
@@ -30,10 +48,8 @@ SoftRasterizer::SoftRasterizer(const BackEndMesh& mesh, int width, int height, i
   bands_.resize(size_t(bands));
   for (int k = 0; k < bands; ++k)
     bands_[size_t(k)].y0 = height * k / bands, bands_[size_t(k)].y1 = height * (k + 1) / bands;
-  depth_.create(height, width, CV_32F);
-  ids_.create(height, width, CV_32S);
-  depth_.setTo(1.f);
-  ids_.setTo(0);
+  depth_ = cv::Mat(height, width + kRowPadding, CV_32F, cv::Scalar(1.f)).colRange(0, width);
+  ids_ = cv::Mat(height, width + kRowPadding, CV_32S, cv::Scalar(0)).colRange(0, width);
   if (mesh.materials.empty()) throw std::invalid_argument("SoftRasterizer: the mesh has no material");
   triangles_ = mesh.triangles.data();
   triangle_piece_.resize(size_t(mesh.triangles.rows()));
@@ -49,6 +65,17 @@ SoftRasterizer::SoftRasterizer(const BackEndMesh& mesh, int width, int height, i
     const int texture = mesh.materials[size_t(material)].texture;
     for (int t = first; t < last; ++t)
       for (int i = 0; i < 3; ++i) vertex_texture_[size_t(mesh.triangles(t, i))] = texture;
+  }
+  // Each piece's vertices, once each (a vertex shared by two pieces is listed in both).
+  std::vector<int> seen(size_t(mesh.vertex_count), -1);
+  piece_vertex_first_.push_back(0);
+  for (int k = 0; k < mesh.piece_count(); ++k) {
+    for (int t = mesh.piece_first[size_t(k)]; t < mesh.piece_first[size_t(k) + 1]; ++t)
+      for (int i = 0; i < 3; ++i) {
+        const int v = mesh.triangles(t, i);
+        if (seen[size_t(v)] != k) seen[size_t(v)] = k, piece_vertices_.push_back(v);
+      }
+    piece_vertex_first_.push_back(static_cast<int>(piece_vertices_.size()));
   }
   for (const BackEndMaterial& m : mesh.materials) {
     TriangleFlags f;
@@ -75,8 +102,7 @@ void SoftRasterizer::set_uvs(const std::vector<float>& uvs) {
 
 void SoftRasterizer::draw(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection,
                           const std::vector<TriangleRun>& runs, const ToonShading& shading) {
-  begin(model_view, projection);
-  for (const TriangleRun& run : runs) queue(run.first, run.count);
+  begin(model_view, projection, shading.light, runs);
   image_ = cv::Mat();  // a new image per frame: the last one may still be in use
   finish(&image_, shading);
 }
@@ -85,16 +111,17 @@ cv::Mat SoftRasterizer::read_color() { return std::move(image_); }
 
 std::vector<int> SoftRasterizer::count_piece_pixels(const Eigen::Matrix4f& model_view,
                                                     const Eigen::Matrix4f& projection) {
-  begin(model_view, projection);
-  queue(0, static_cast<int>(mesh_.triangles.rows()));
+  begin(model_view, projection, Eigen::Vector3f::UnitZ(), {{0, static_cast<int>(mesh_.triangles.rows())}});
   finish(nullptr, {});
   std::vector<int> counts(size_t(mesh_.piece_count()), 0);
-  for (const std::int32_t *p = ids_.ptr<std::int32_t>(), *end = p + ids_.total(); p != end; ++p)
-    if (*p > 0) ++counts[size_t(triangle_piece_[size_t(*p - 1)])];
+  for (int y = 0; y < height_; ++y)
+    for (const std::int32_t *p = ids_.ptr<std::int32_t>(y), *end = p + width_; p != end; ++p)
+      if (*p > 0) ++counts[size_t(triangle_piece_[size_t(*p - 1)])];
   return counts;
 }
 
-void SoftRasterizer::begin(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection) {
+void SoftRasterizer::begin(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection,
+                           const Eigen::Vector3f& light, const std::vector<TriangleRun>& runs) {
   for (Band& band : bands_) {
     if (band.max_x >= band.min_x && band.max_y >= band.min_y) {  // only what the last frame drew is dirty
       const cv::Rect drawn(band.min_x, band.min_y, band.max_x - band.min_x + 1, band.max_y - band.min_y + 1);
@@ -105,21 +132,23 @@ void SoftRasterizer::begin(const Eigen::Matrix4f& model_view, const Eigen::Matri
   }
   ranges_.clear();
   ++frame_;
-  const int vertex_count = mesh_.vertex_count;
-  clip_.resize(size_t(vertex_count));
-  const Eigen::Matrix4f clip_from_model = projection * model_view;
+  clip_.resize(size_t(mesh_.vertex_count));
   const Eigen::Matrix3f rotation = model_view.topLeftCorner<3, 3>();
-  for (int v = 0; v < vertex_count; ++v) {
+  auto transform = [&](int v) {
     const float* in = positions_ + 3 * size_t(v);
     const float* normal = normals_ + 3 * size_t(v);
-    const Eigen::Vector4f p(in[0], in[1], in[2], 1.f);
-    const Eigen::Vector4f c = clip_from_model * p;
-    const Eigen::Vector3f view = (model_view * p).head<3>();
+    const Eigen::Vector4f view4 = model_view * Eigen::Vector4f(in[0], in[1], in[2], 1.f);
+    const Eigen::Vector4f c = projection * view4;
+    const Eigen::Vector3f view = view4.head<3>();
     const Eigen::Vector3f n = rotation * Eigen::Vector3f(normal[0], normal[1], normal[2]);
     Clip& out = clip_[size_t(v)];
     out.x = c.x(), out.y = c.y(), out.z = c.z(), out.w = c.w();
     out.nx = n.x(), out.ny = n.y(), out.nz = n.z();
     out.vx = view.x(), out.vy = view.y(), out.vz = view.z();
+    // The lighting terms at the vertex (unit normals in): the shading pass takes fwidth from their
+    // slopes instead of differentiating the per-pixel normalizations.
+    const Eigen::Vector3f to_eye = (-view).normalized();
+    out.ndl = n.dot(light), out.ndh = n.dot((light + to_eye).normalized()), out.ndv = n.dot(to_eye);
     if (c.w() > 0) {
       const float inv = 1.f / c.w();
       out.sx = std::clamp((c.x() * inv * 0.5f + 0.5f) * width_, -kMaxCoord, kMaxCoord);
@@ -128,6 +157,15 @@ void SoftRasterizer::begin(const Eigen::Matrix4f& model_view, const Eigen::Matri
     } else {
       out.sx = out.sy = out.sz = 0;
     }
+  };
+  // Only the drawn pieces' vertices (hidden teeth and tongue are half of a head's).
+  for (const TriangleRun& run : runs) {
+    if (run.count <= 0) continue;
+    queue(run.first, run.count);
+    const int last_piece = triangle_piece_[size_t(run.first + run.count - 1)];
+    for (int k = triangle_piece_[size_t(run.first)]; k <= last_piece; ++k)
+      for (int i = piece_vertex_first_[size_t(k)]; i < piece_vertex_first_[size_t(k) + 1]; ++i)
+        transform(piece_vertices_[size_t(i)]);
   }
 }
 
@@ -151,6 +189,8 @@ inline void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fra
     const float lo = std::min({v[0]->sy, v[1]->sy, v[2]->sy}), hi = std::max({v[0]->sy, v[1]->sy, v[2]->sy});
     if (hi < float(band.y0) - 1.f || lo > float(band.y1) + 1.f) return;
     const float x[3] = {v[0]->sx, v[1]->sx, v[2]->sx}, y[3] = {v[0]->sy, v[1]->sy, v[2]->sy};
+    // A clear back face (float area well above its rounding error; near 0 the fixed-point test decides).
+    if (cull_back && (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]) > 1.f / 64) return;
     const float z[3] = {v[0]->sz, v[1]->sz, v[2]->sz};
     raster_triangle(x, y, z, id, cull_back, band, fragment);
   } else {
@@ -160,15 +200,6 @@ inline void SoftRasterizer::draw_triangle(int t, bool cull_back, Band& band, Fra
 }
 
 void SoftRasterizer::raster_band(Band& band) {
-  // Opaque fragments: LESS against the buffer; z < 0 is in front of the near plane.
-  struct Opaque {
-    bool operator()(int px, float z, float* depth, std::int32_t* ids, std::int32_t id, int) const {
-      if (!(z < depth[px] && z >= 0.f)) return false;
-      depth[px] = z;
-      ids[px] = id;
-      return true;
-    }
-  };
   // Masked fragments: as opaque, if the material's alpha there reaches its cutoff.
   const float sx = 2.f / width_, sy = 2.f / height_;
   auto masked = [&](int px, float z, float* depth, std::int32_t* ids, std::int32_t id, int py) {
@@ -184,7 +215,7 @@ void SoftRasterizer::raster_band(Band& band) {
   };
   for (const auto& [first, count] : ranges_)
     for (int t = first; t < first + count; ++t) {
-      const Opaque opaque;
+      const OpaqueFragment opaque;
       if (!any_flags_) {
         draw_triangle(t, true, band, opaque);
         continue;
@@ -242,11 +273,6 @@ void SoftRasterizer::finish(cv::Mat* bgr, const ToonShading& shading) {
     if (bgr) shade_band(*bgr, shading, band);
     if (bgr && !blended_.empty()) blend_band(*bgr, shading, band);
   };
-  for (Band& band : bands_) {  // sized here: nothing allocates on the worker threads
-    const int capacity = width_ + 4;
-    band.batch.resize(size_t(3 * kAttributes + 9) * capacity);  // + 9 outputs per pixel (soft_shading.cpp)
-    band.xs.resize(size_t(capacity));
-  }
   // The bands touch disjoint rows (depth, ids, image) and their own plane caches.
   std::vector<std::thread> workers;
   for (size_t k = 1; k < bands_.size(); ++k) workers.emplace_back(run, std::ref(bands_[k]));
@@ -347,6 +373,64 @@ void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const flo
   const double z_row0 = z0 + (double(e20.value) * (z1 - z0) + double(e01.value) * (z2 - z0)) * inv_area;
 
   bool any = false;
+#if defined(__SSE2__)
+  // Opaque triangles under 64 px in both directions (nearly all of a head's): four pixels at a time, the
+  // edge functions in 32 bits (|values| < 2^30 at that size).
+  const std::int64_t extent = 64 << kSubBits;
+  if constexpr (std::is_same_v<Fragment, OpaqueFragment>)
+    if (std::max({x0, x1, x2}) - std::min({x0, x1, x2}) < extent &&
+        std::max({y0, y1, y2}) - std::min({y0, y1, y2}) < extent) {
+      const auto lane_steps = [&](const Edge& e) {  // the four lanes' offsets, and four pixels' step
+        const std::int32_t d = static_cast<std::int32_t>(-e.dy * step);
+        return std::pair(_mm_set_epi32(3 * d, 2 * d, d, 0), _mm_set1_epi32(4 * d));
+      };
+      const auto [off0, step0] = lane_steps(e12);
+      const auto [off1, step1] = lane_steps(e20);
+      const auto [off2, step2] = lane_steps(e01);
+      const float step_z = static_cast<float>(dzdx);
+      const __m128 z_lanes = _mm_mul_ps(_mm_set_ps(3, 2, 1, 0), _mm_set1_ps(step_z));
+      const __m128 z_step = _mm_set1_ps(4 * step_z);
+      const __m128i lane = _mm_set_epi32(3, 2, 1, 0), id4 = _mm_set1_epi32(id);
+      const __m128 zero = _mm_setzero_ps();
+      int drew = 0;
+      for (int py = by0; py <= by1; ++py) {
+        __m128i w0 = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(e12.value + e12.bias)), off0);
+        __m128i w1 = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(e20.value + e20.bias)), off1);
+        __m128i w2 = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(e01.value + e01.bias)), off2);
+        __m128 z = _mm_add_ps(_mm_set1_ps(static_cast<float>(z_row0 + (py - by0) * dzdy)), z_lanes);
+        float* depth = depth_.ptr<float>(py);
+        std::int32_t* ids = ids_.ptr<std::int32_t>(py);
+        for (int px = bx0; px <= bx1; px += 4) {
+          // Inside all three edges (no sign bit) and left of the box's right end.
+          const __m128i inside =
+              _mm_and_si128(_mm_cmpgt_epi32(_mm_or_si128(_mm_or_si128(w0, w1), w2), _mm_set1_epi32(-1)),
+                            _mm_cmplt_epi32(lane, _mm_set1_epi32(bx1 - px + 1)));
+          if (_mm_movemask_epi8(inside)) {
+            const __m128 d = _mm_loadu_ps(depth + px);
+            const __m128 pass =
+                _mm_and_ps(_mm_castsi128_ps(inside), _mm_and_ps(_mm_cmplt_ps(z, d), _mm_cmpge_ps(z, zero)));
+            if (const int m = _mm_movemask_ps(pass)) {
+              drew |= m;
+              _mm_storeu_ps(depth + px, _mm_or_ps(_mm_and_ps(pass, z), _mm_andnot_ps(pass, d)));
+              const __m128i old_ids = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + px));
+              const __m128i keep = _mm_castps_si128(pass);
+              _mm_storeu_si128(reinterpret_cast<__m128i*>(ids + px),
+                               _mm_or_si128(_mm_and_si128(keep, id4), _mm_andnot_si128(keep, old_ids)));
+            }
+          }
+          w0 = _mm_add_epi32(w0, step0), w1 = _mm_add_epi32(w1, step1), w2 = _mm_add_epi32(w2, step2);
+          z = _mm_add_ps(z, z_step);
+        }
+        e12.value += e12.dx * step, e20.value += e20.dx * step, e01.value += e01.dx * step;
+      }
+      any = drew != 0;
+      if (any) {
+        band.min_x = std::min(band.min_x, bx0), band.max_x = std::max(band.max_x, bx1);
+        band.min_y = std::min(band.min_y, by0), band.max_y = std::max(band.max_y, by1);
+      }
+      return;
+    }
+#endif
   for (int py = by0; py <= by1; ++py) {
     std::int64_t w0 = e12.value + e12.bias, w1 = e20.value + e20.bias, w2 = e01.value + e01.bias;
     float* depth = depth_.ptr<float>(py);

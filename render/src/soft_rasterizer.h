@@ -49,14 +49,16 @@ class SoftRasterizer final : public RenderBackEnd {
     std::vector<std::uint8_t> rgba;
     float scale_x = 1, scale_y = 1;  // texels of this level per texel of level 0
   };
-  struct Clip {        // a vertex after the vertex stage
-    float x, y, z, w;  // clip space
-    float sx, sy, sz;  // window space (valid when w > 0 and inside the near plane)
-    float nx, ny, nz;  // view-space normal
-    float vx, vy, vz;  // view-space position
+  struct Clip {           // a vertex after the vertex stage
+    float x, y, z, w;     // clip space
+    float sx, sy, sz;     // window space (valid when w > 0 and inside the near plane)
+    float nx, ny, nz;     // view-space normal
+    float vx, vy, vz;     // view-space position
+    float ndl, ndh, ndv;  // the lighting terms at the vertex: their slopes stand in for fwidth's
   };
-  static constexpr int kAttributes = 9;  // 1 (the barycentric sum), normal, to-eye vector, uv (texels)
-  struct Planes {                        // per triangle: sum_i c_i attr_i = k + a px + b py (NDC)
+  // 1 (the barycentric sum), normal, to-eye vector, the vertex terms, uv (texels).
+  static constexpr int kAttributes = 12;
+  struct Planes {  // per triangle: sum_i c_i attr_i = k + a px + b py (NDC)
     float k[kAttributes], a[kAttributes], b[kAttributes];
   };
   struct Band {  // rows [y0, y1), drawn by one thread
@@ -64,15 +66,15 @@ class SoftRasterizer final : public RenderBackEnd {
     int min_x = 0, min_y = 0, max_x = -1, max_y = -1;  // drawn pixels' bounds
     std::vector<Planes> planes;                        // per triangle, set up lazily when shading
     std::vector<int> plane_frame;                      // the frame planes[t] was set up in
-    std::vector<float> batch;                          // one row's visible pixels, structure of arrays
-    std::vector<int> xs;
   };
   // The material's flags the rasterizer looks at per triangle.
   struct TriangleFlags {
     bool blend = false, mask = false, double_sided = false;
   };
-  // Starts a frame: clears what the last one drew, transforms the vertices.
-  void begin(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection);
+  // Starts a frame: clears what the last one drew, transforms and lights the vertices of the runs'
+  // pieces, queues the runs' triangles for finish().
+  void begin(const Eigen::Matrix4f& model_view, const Eigen::Matrix4f& projection,
+             const Eigen::Vector3f& light, const std::vector<TriangleRun>& runs);
   // Queues triangles [first, first + count) for finish().
   void queue(int first, int count);
   // Rasterizes the queued triangles and, when bgr is given, shades what is visible into it.
@@ -91,7 +93,11 @@ class SoftRasterizer final : public RenderBackEnd {
   // soft_shading.cpp:
   void set_textures(const std::vector<Image>& textures);
   void set_texel_uvs(const std::vector<float>& uvs);
+  static int mip_level(const std::vector<Level>& levels, float rho);
   static void sample(const std::vector<Level>& levels, float u, float v, float lod_rho, float rgba[4]);
+  // sample() at four pixels (those set in valid) of the mip level for rho: RGB, four of each, in rgb.
+  static void sample4(const std::vector<Level>& levels, const float* u, const float* v, float rho, int valid,
+                      float* rgb);
   void setup_planes(int triangle, Band& band) const;
   // The material's texel (RGBA, 1 without a texture) at a pixel of triangle (planes set up): false when
   // degenerate.
@@ -105,6 +111,9 @@ class SoftRasterizer final : public RenderBackEnd {
              float high, float spec, float rim, float rgb[3]) const;
   void shade_band(cv::Mat& bgr, const ToonShading& shading, Band& band) const;
   void shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Band& band) const;
+  // Pixels [x0, x1) of row y, all of triangle, into the BGR row out.
+  void shade_run_sse(std::uint8_t* out, int y, int x0, int x1, int triangle, const ToonShading& shading,
+                     Band& band) const;
 
   const BackEndMesh& mesh_;
   int width_, height_;
@@ -118,7 +127,9 @@ class SoftRasterizer final : public RenderBackEnd {
   const float* normals_ = nullptr;
   const float* uvs_ = nullptr;  // texel_uvs_, or null without uvs
   const int* triangles_ = nullptr;
-  std::vector<int> triangle_piece_;     // for the probes
+  std::vector<int> triangle_piece_;  // for the probes, and the vertices to transform
+  std::vector<int> piece_vertices_;  // piece k's are [piece_vertex_first_[k], piece_vertex_first_[k + 1])
+  std::vector<int> piece_vertex_first_;
   std::vector<int> triangle_material_;  // per triangle, index in mesh_.materials
   std::vector<TriangleFlags> material_flags_;
   bool any_flags_ = false;                      // some material masks, blends or is double-sided

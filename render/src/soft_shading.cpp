@@ -1,7 +1,10 @@
 // RigRenderer's CPU back end, shading pass: per visible pixel the attributes from homogeneous
 // barycentrics (perspective-correct, valid for near-clipped triangles too), the toon ramp of
-// toon_shaders.h's fragment shader (four pixels at a time with SSE2), texture sampling from a mip chain.
-// fwidth is the difference to the next pixel in x plus the next in y, evaluated on the same triangle.
+// toon_shaders.h's fragment shader, texture sampling from a mip chain. fwidth (the anti-aliasing width of
+// the ramp's band edges, and the texture footprint) is the screen-space slope at the pixel: of the
+// vertices' lighting terms interpolated, not of the per-pixel normalizations (the same to first order on
+// smooth surfaces, and far less work). With SSE2 a row's pixels are shaded in runs of one triangle, four
+// at a time, with the triangle's planes broadcast.
 #include "soft_rasterizer.h"
 
 #include <algorithm>
@@ -27,7 +30,9 @@ float ramp_band(float x, float fw, float edge) {
   return smoothstep(edge - w, edge + w, x);
 }
 
-std::uint8_t to_unorm8(float c) { return static_cast<std::uint8_t>(std::clamp(c, 0.f, 1.f) * 255.f + 0.5f); }
+[[maybe_unused]] std::uint8_t to_unorm8(float c) {
+  return static_cast<std::uint8_t>(std::clamp(c, 0.f, 1.f) * 255.f + 0.5f);
+}
 
 }  // namespace
 
@@ -77,18 +82,20 @@ void SoftRasterizer::set_texel_uvs(const std::vector<float>& uvs) {
   uvs_ = texel_uvs_.data();
 }
 
-void SoftRasterizer::sample(const std::vector<Level>& levels, float u, float v, float rho, float rgba[4]) {
+int SoftRasterizer::mip_level(const std::vector<Level>& levels, float rho) {
+  if (!(rho > 1.f)) return 0;
+  // floor(log2(rho * sqrt 2)) from the float's exponent: exact, and no log2 per pixel.
+  const float r = rho * 1.41421356f;
+  std::uint32_t bits;
+  std::memcpy(&bits, &r, sizeof bits);
+  return std::min(static_cast<int>((bits >> 23) & 0xff) - 127, static_cast<int>(levels.size()) - 1);
+}
+
+__attribute__((always_inline)) inline void SoftRasterizer::sample(const std::vector<Level>& levels, float u,
+                                                                  float v, float rho, float rgba[4]) {
   // LINEAR_MIPMAP_NEAREST: level round(log2(rho)) (level 0 when magnified), bilinear, REPEAT; (u, v) and
   // rho in texels of level 0.
-  int level = 0;
-  if (rho > 1.f) {
-    // floor(log2(rho * sqrt 2)) from the float's exponent: exact, and no log2 per pixel.
-    const float r = rho * 1.41421356f;
-    std::uint32_t bits;
-    std::memcpy(&bits, &r, sizeof bits);
-    level = std::min(static_cast<int>((bits >> 23) & 0xff) - 127, static_cast<int>(levels.size()) - 1);
-  }
-  const Level& l = levels[size_t(level)];
+  const Level& l = levels[size_t(mip_level(levels, rho))];
   const float x = u * l.scale_x - 0.5f, y = v * l.scale_y - 0.5f;
   const float fx = std::floor(x), fy = std::floor(y);
   const float ax = x - fx, ay = y - fy;
@@ -147,7 +154,7 @@ void SoftRasterizer::setup_planes(int triangle, Band& band) const {
     const Clip& v = *c[i];
     const float* uv = uvs_ ? uvs_ + 2 * size_t(tri[i]) : nullptr;
     const float values[kAttributes] = {
-        1.f, v.nx, v.ny, v.nz, -v.vx, -v.vy, -v.vz, uv ? uv[0] : 0.f, uv ? uv[1] : 0.f};
+        1.f, v.nx, v.ny, v.nz, -v.vx, -v.vy, -v.vz, v.ndl, v.ndh, v.ndv, uv ? uv[0] : 0.f, uv ? uv[1] : 0.f};
     std::copy(values, values + kAttributes, attr[i]);
   }
   Planes& p = band.planes[size_t(triangle)];
@@ -161,10 +168,16 @@ void SoftRasterizer::setup_planes(int triangle, Band& band) const {
 
 namespace {
 
+// The attribute m = L[m] / L[0] at a pixel and its fwidth (|d/dx| + |d/dy| per pixel): the slope of a
+// ratio of planes, (d L[m] - value d L[0]) / L[0], with da, db the planes' steps to the next pixel.
+float slope(const float* L, const float* da, const float* db, float i0, int m, float& value) {
+  value = L[m] * i0;
+  return (std::abs(da[m] - value * da[0]) + std::abs(db[m] - value * db[0])) * std::abs(i0);
+}
+
 // The band inputs of the toon shader (n.l, n.h, 1 - max(n.v, 0)) at the sums L (L / L[0] is the
-// interpolated normal and to-eye vector), and their fwidth: the change to the next pixel in x (L + da)
-// plus in y (L + db), with normalize() linearized (error second order in the per-pixel change). flip:
-// a double-sided material seen from behind shades its back face with the normal reversed.
+// interpolated normal and to-eye vector) and their fwidth, from the vertex terms' slopes. flip: a
+// double-sided material seen from behind shades its back face with the normal reversed.
 struct Terms {
   float ndl, spec, rim;
   float fw_ndl, fw_spec, fw_rim;
@@ -192,18 +205,11 @@ Terms toon_terms(const float* L, const float* da, const float* db, const Eigen::
   t.spec = dot(n, h);
   const float ndv = dot(n, v);
   t.rim = 1.f - std::max(ndv, 0.f);
-  t.fw_ndl = t.fw_spec = t.fw_rim = 0;
-  for (const float* d : {da, db}) {
-    // d(normalize(x)) = (dx - u (u . dx)) / |x| with u = normalize(x).
-    float dn[3], dv[3], dh[3];
-    const float pn = dot(n, d + 1) * in, pv = dot(v, d + 4) * iv;
-    for (int k = 0; k < 3; ++k) dn[k] = d[1 + k] * in - n[k] * pn, dv[k] = d[4 + k] * iv - v[k] * pv;
-    const float ph = dot(h, dv);
-    for (int k = 0; k < 3; ++k) dh[k] = (dv[k] - h[k] * ph) * ih;
-    t.fw_ndl += std::abs(dot(dn, light));
-    t.fw_spec += std::abs(dot(dn, h) + dot(n, dh));
-    if (ndv > 0) t.fw_rim += std::abs(dot(dn, v) + dot(n, dv));
-  }
+  const float i0 = 1.f / L[0];
+  float unused;
+  t.fw_ndl = slope(L, da, db, i0, 7, unused);
+  t.fw_spec = slope(L, da, db, i0, 8, unused);
+  t.fw_rim = ndv > 0 ? slope(L, da, db, i0, 9, unused) : 0.f;
   return t;
 }
 
@@ -213,16 +219,21 @@ bool SoftRasterizer::surface_texel(int triangle, const Planes& p, float ndc_x, f
                                    float rgba[4]) const {
   const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(triangle)])];
   const float sx = 2.f / width_, sy = 2.f / height_;
-  const float l0 = p.k[0] + p.a[0] * ndc_x + p.b[0] * ndc_y;
-  const float lx = l0 + p.a[0] * sx, ly = l0 + p.b[0] * sy;
-  if (l0 == 0.f || lx == 0.f || ly == 0.f) return false;
+  float L[kAttributes], da[kAttributes], db[kAttributes];
+  for (int k : {0, 10, 11}) {
+    L[k] = p.k[k] + p.a[k] * ndc_x + p.b[k] * ndc_y;
+    da[k] = p.a[k] * sx;
+    db[k] = p.b[k] * sy;
+  }
+  if (L[0] == 0.f) return false;
   for (int c = 0; c < 4; ++c) rgba[c] = 1.f;
   if (m.texture < 0 || !uvs_ || textures_[size_t(m.texture)].empty()) return true;
-  const float l7 = p.k[7] + p.a[7] * ndc_x + p.b[7] * ndc_y, l8 = p.k[8] + p.a[8] * ndc_x + p.b[8] * ndc_y;
-  const float i0 = 1.f / l0, ix = 1.f / lx, iy = 1.f / ly;
-  const float u = l7 * i0, v = l8 * i0;
-  const float dux = (l7 + p.a[7] * sx) * ix - u, dvx = (l8 + p.a[8] * sx) * ix - v;
-  const float duy = (l7 + p.b[7] * sy) * iy - u, dvy = (l8 + p.b[8] * sy) * iy - v;
+  const float i0 = 1.f / L[0];
+  float u, v;
+  slope(L, da, db, i0, 10, u);
+  slope(L, da, db, i0, 11, v);
+  const float dux = (da[10] - u * da[0]) * i0, dvx = (da[11] - v * da[0]) * i0;
+  const float duy = (db[10] - u * db[0]) * i0, dvy = (db[11] - v * db[0]) * i0;
   sample(textures_[size_t(m.texture)], u, v,
          std::sqrt(std::max(dux * dux + dvx * dvx, duy * duy + dvy * dvy)), rgba);
   return true;
@@ -265,7 +276,6 @@ bool SoftRasterizer::shade_pixel(int triangle, const Planes& p, int x, int y, co
   const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(triangle)])];
   const float sx = 2.f / width_, sy = 2.f / height_;  // NDC per pixel
   const float ndc_x = (x + 0.5f) * sx - 1.f, ndc_y = (y + 0.5f) * sy - 1.f;
-  // At the pixel centre; one pixel right and one down for the derivatives.
   float L[kAttributes], da[kAttributes], db[kAttributes];
   for (int k = 0; k < kAttributes; ++k) {
     L[k] = p.k[k] + p.a[k] * ndc_x + p.b[k] * ndc_y;
@@ -306,8 +316,8 @@ void SoftRasterizer::shade_band(cv::Mat& bgr, const ToonShading& shading, Band& 
 #if defined(__SSE2__)
 namespace {
 
-// Four pixels at once (SSE2 is part of x86-64): the same arithmetic as toon_terms() and ramp_band(), in
-// the same order, so the results are the scalar path's (IEEE division and square root).
+// Four pixels at once (SSE2 is part of x86-64): the arithmetic of toon_terms(), ramp_band(), light() and
+// to_unorm8(), in the same order.
 struct V3 {
   __m128 x, y, z;
 };
@@ -317,151 +327,241 @@ inline __m128 dot(const V3& a, const V3& b) {
 inline V3 scale(const V3& a, __m128 s) {
   return {_mm_mul_ps(a.x, s), _mm_mul_ps(a.y, s), _mm_mul_ps(a.z, s)};
 }
+// The hardware's 12-bit estimates refined by one Newton step (about 22 bits): a quarter of the cost of
+// IEEE division and square root, far below a colour step.
+inline __m128 reciprocal(__m128 x) {
+  const __m128 r = _mm_rcp_ps(x);
+  return _mm_mul_ps(r, _mm_sub_ps(_mm_set1_ps(2.f), _mm_mul_ps(x, r)));
+}
 inline __m128 inv_length(const V3& v) {
   const __m128 l2 = dot(v, v);
-  const __m128 r = _mm_div_ps(_mm_set1_ps(1.f), _mm_sqrt_ps(l2));
-  return _mm_and_ps(_mm_cmpgt_ps(l2, _mm_setzero_ps()), r);
+  const __m128 r = _mm_rsqrt_ps(l2);
+  const __m128 refined = _mm_mul_ps(
+      r, _mm_sub_ps(_mm_set1_ps(1.5f), _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), l2), _mm_mul_ps(r, r))));
+  return _mm_and_ps(_mm_cmpgt_ps(l2, _mm_setzero_ps()), refined);
 }
 inline __m128 abs_ps(__m128 x) { return _mm_and_ps(x, _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff))); }
-inline __m128 band_ps(__m128 x, __m128 fw, float edge) {
-  const __m128 w = _mm_max_ps(fw, _mm_set1_ps(1e-3f));
-  const __m128 e0 = _mm_sub_ps(_mm_set1_ps(edge), w), e1 = _mm_add_ps(_mm_set1_ps(edge), w);
-  __m128 t = _mm_div_ps(_mm_sub_ps(x, e0), _mm_sub_ps(e1, e0));
+// ramp_band() given w = max(fw, 1e-3) and 1 / (2 w).
+inline __m128 band_ps(__m128 x, __m128 w, __m128 inv_2w, float edge) {
+  __m128 t = _mm_mul_ps(_mm_add_ps(_mm_sub_ps(x, _mm_set1_ps(edge)), w), inv_2w);
   t = _mm_min_ps(_mm_max_ps(t, _mm_setzero_ps()), _mm_set1_ps(1.f));
   return _mm_mul_ps(_mm_mul_ps(t, t), _mm_sub_ps(_mm_set1_ps(3.f), _mm_add_ps(t, t)));
+}
+struct BandWidth {
+  __m128 w, inv_2w;
+};
+inline BandWidth band_width(__m128 fw) {
+  const __m128 w = _mm_max_ps(fw, _mm_set1_ps(1e-3f));
+  return {w, _mm_mul_ps(_mm_set1_ps(0.5f), reciprocal(w))};
+}
+inline __m128 lerp_ps(__m128 a, __m128 b, __m128 t) { return _mm_add_ps(a, _mm_mul_ps(_mm_sub_ps(b, a), t)); }
+// slope() for four pixels: fwidth of L[m] / L[0], value given.
+inline __m128 slope_ps(__m128 da_m, __m128 db_m, __m128 da0, __m128 db0, __m128 i0, __m128 value) {
+  return _mm_mul_ps(_mm_add_ps(abs_ps(_mm_sub_ps(da_m, _mm_mul_ps(value, da0))),
+                               abs_ps(_mm_sub_ps(db_m, _mm_mul_ps(value, db0)))),
+                    abs_ps(i0));
+}
+
+// light() for four pixels: texel and rgb per channel (R, G, B), four pixels each.
+void light_ps(const BackEndMaterial& m, const ToonShading& shading, const __m128* texel, __m128 ndl,
+              __m128 lit, __m128 high, __m128 spec, __m128 rim, __m128* rgb) {
+  __m128 albedo[3];
+  for (int k = 0; k < 3; ++k) albedo[k] = _mm_mul_ps(_mm_set1_ps(m.base_color[k]), texel[k]);
+  if (m.unlit) {
+    for (int k = 0; k < 3; ++k) rgb[k] = _mm_add_ps(albedo[k], _mm_set1_ps(m.emissive[k]));
+  } else if (shading.toon) {
+    static constexpr float shadow_tint[3] = {0.80f, 0.66f, 0.68f};
+    const __m128 half_high = _mm_mul_ps(_mm_set1_ps(0.5f), high);
+    const __m128 spec_lit = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.10f), spec), lit);
+    const __m128 rim_lit = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.25f), rim), lit);
+    for (int k = 0; k < 3; ++k) {
+      const __m128 shadow = _mm_mul_ps(albedo[k], _mm_set1_ps(shadow_tint[k]));
+      __m128 col = lerp_ps(shadow, albedo[k], lit);
+      const __m128 bright = _mm_min_ps(
+          _mm_add_ps(_mm_mul_ps(albedo[k], _mm_set1_ps(1.05f)), _mm_set1_ps(0.025f)), _mm_set1_ps(1.f));
+      col = lerp_ps(col, bright, half_high);
+      col = _mm_add_ps(col, spec_lit);
+      col = lerp_ps(col, _mm_add_ps(_mm_mul_ps(col, _mm_set1_ps(0.85f)), _mm_set1_ps(0.15f)), rim_lit);
+      rgb[k] = _mm_add_ps(col, _mm_set1_ps(m.emissive[k]));
+    }
+  } else if (m.mtoon) {
+    const __m128 t = _mm_min_ps(_mm_max_ps(_mm_div_ps(_mm_sub_ps(ndl, _mm_set1_ps(m.shade_lo)),
+                                                      _mm_set1_ps(std::max(m.shade_hi - m.shade_lo, 1e-4f))),
+                                           _mm_setzero_ps()),
+                                _mm_set1_ps(1.f));
+    for (int k = 0; k < 3; ++k) {
+      const __m128 shade = _mm_mul_ps(_mm_set1_ps(m.shade_color[k]), texel[k]);
+      rgb[k] = _mm_add_ps(lerp_ps(shade, albedo[k], t), _mm_set1_ps(m.emissive[k]));
+    }
+  } else {
+    const __m128 diffuse =
+        _mm_add_ps(_mm_set1_ps(shading.ambient),
+                   _mm_mul_ps(_mm_set1_ps(1.f - shading.ambient), _mm_max_ps(ndl, _mm_setzero_ps())));
+    for (int k = 0; k < 3; ++k)
+      rgb[k] = _mm_add_ps(_mm_mul_ps(albedo[k], diffuse), _mm_set1_ps(m.emissive[k]));
+  }
 }
 
 }  // namespace
 
+void SoftRasterizer::sample4(const std::vector<Level>& levels, const float* u, const float* v, float rho,
+                             int valid, float* rgb) {
+  // sample() for four pixels of one mip level (the first valid pixel's: GL picks one per 2x2 quad too).
+  const Level& l = levels[size_t(mip_level(levels, rho))];
+  const bool pow2 = (l.width & (l.width - 1)) == 0 && (l.height & (l.height - 1)) == 0;
+  if (!pow2) {  // a positive modulo per pixel: sample() each
+    for (int i = 0; i < 4; ++i) {
+      float rgba[4] = {1, 1, 1, 1};
+      if (valid & (1 << i)) sample(levels, u[i], v[i], rho, rgba);
+      for (int k = 0; k < 3; ++k) rgb[4 * k + i] = rgba[k];
+    }
+    return;
+  }
+  const __m128 x = _mm_sub_ps(_mm_mul_ps(_mm_loadu_ps(u), _mm_set1_ps(l.scale_x)), _mm_set1_ps(0.5f));
+  const __m128 y = _mm_sub_ps(_mm_mul_ps(_mm_loadu_ps(v), _mm_set1_ps(l.scale_y)), _mm_set1_ps(0.5f));
+  auto floor_ps = [](__m128 a) {  // SSE2 has no floor: truncate, then one down where that rounded up
+    const __m128 t = _mm_cvtepi32_ps(_mm_cvttps_epi32(a));
+    return _mm_sub_ps(t, _mm_and_ps(_mm_cmpgt_ps(t, a), _mm_set1_ps(1.f)));
+  };
+  const __m128 fx = floor_ps(x), fy = floor_ps(y);
+  const __m128 ax = _mm_sub_ps(x, fx), ay = _mm_sub_ps(y, fy);
+  const __m128i mx = _mm_set1_epi32(l.width - 1), my = _mm_set1_epi32(l.height - 1), one = _mm_set1_epi32(1);
+  const __m128i ix = _mm_cvttps_epi32(fx), iy = _mm_cvttps_epi32(fy);
+  alignas(16) std::int32_t xa[4], xb[4], ya[4], yb[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(xa), _mm_and_si128(ix, mx));
+  _mm_store_si128(reinterpret_cast<__m128i*>(xb), _mm_and_si128(_mm_add_epi32(ix, one), mx));
+  _mm_store_si128(reinterpret_cast<__m128i*>(ya), _mm_and_si128(iy, my));
+  _mm_store_si128(reinterpret_cast<__m128i*>(yb), _mm_and_si128(_mm_add_epi32(iy, one), my));
+  alignas(16) std::uint32_t t00[4] = {}, t10[4] = {}, t01[4] = {}, t11[4] = {};
+  const std::uint8_t* texels = l.rgba.data();
+  for (int i = 0; i < 4; ++i) {
+    if (!(valid & (1 << i))) continue;
+    const std::uint8_t* row_a = texels + size_t(ya[i]) * l.width * 4;
+    const std::uint8_t* row_b = texels + size_t(yb[i]) * l.width * 4;
+    std::memcpy(&t00[i], row_a + 4 * xa[i], 4);
+    std::memcpy(&t10[i], row_a + 4 * xb[i], 4);
+    std::memcpy(&t01[i], row_b + 4 * xa[i], 4);
+    std::memcpy(&t11[i], row_b + 4 * xb[i], 4);
+  }
+  const __m128i q00 = _mm_load_si128(reinterpret_cast<const __m128i*>(t00));
+  const __m128i q10 = _mm_load_si128(reinterpret_cast<const __m128i*>(t10));
+  const __m128i q01 = _mm_load_si128(reinterpret_cast<const __m128i*>(t01));
+  const __m128i q11 = _mm_load_si128(reinterpret_cast<const __m128i*>(t11));
+  const __m128i byte = _mm_set1_epi32(0xff);
+  for (int k = 0; k < 3; ++k) {  // channel k of the four pixels: two lerps in x, one in y (as sample())
+    auto channel = [&](__m128i q) { return _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(q, 8 * k), byte)); };
+    const __m128 c00 = channel(q00), c10 = channel(q10), c01 = channel(q01), c11 = channel(q11);
+    const __m128 top = _mm_add_ps(c00, _mm_mul_ps(ax, _mm_sub_ps(c10, c00)));
+    const __m128 bottom = _mm_add_ps(c01, _mm_mul_ps(ax, _mm_sub_ps(c11, c01)));
+    _mm_storeu_ps(rgb + 4 * k, _mm_mul_ps(_mm_add_ps(top, _mm_mul_ps(ay, _mm_sub_ps(bottom, top))),
+                                          _mm_set1_ps(1.f / 255.f)));
+  }
+}
+
 void SoftRasterizer::shade_rows_sse(cv::Mat& bgr, const ToonShading& shading, Band& band) const {
+  for (int y = band.min_y; y <= band.max_y; ++y) {
+    const std::int32_t* ids = ids_.ptr<std::int32_t>(y);
+    std::uint8_t* out = bgr.ptr<std::uint8_t>(y);
+    for (int x = band.min_x; x <= band.max_x;) {  // runs of pixels of one triangle
+      const int id = ids[x];
+      if (id == 0) {
+        ++x;
+        continue;
+      }
+      int end = x + 1;
+      while (end <= band.max_x && ids[end] == id) ++end;
+      shade_run_sse(out, y, x, end, id - 1, shading, band);
+      x = end;
+    }
+  }
+}
+
+void SoftRasterizer::shade_run_sse(std::uint8_t* out, int y, int x0, int x1, int triangle,
+                                   const ToonShading& shading, Band& band) const {
+  if (band.plane_frame[size_t(triangle)] != frame_) setup_planes(triangle, band);
+  const Planes& p = band.planes[size_t(triangle)];
+  const BackEndMaterial& m = mesh_.materials[size_t(triangle_material_[size_t(triangle)])];
+  const bool sampled = m.texture >= 0 && uvs_ && !textures_[size_t(m.texture)].empty();
+  __m128 flat[3];  // without a texture the shading's colour; with one that did not decode, the factor alone
+  for (int k = 0; k < 3; ++k) flat[k] = _mm_set1_ps(m.texture >= 0 ? 1.f : shading.base_color[k]);
   const float sx = 2.f / width_, sy = 2.f / height_;
-  const bool has_uvs = uvs_ != nullptr;
-  const int capacity = width_ + 4;  // as finish() sized the batch
-  // Per row: the visible pixels' L, da, db (structure of arrays), then the kernel, then texture + light.
-  float* in = band.batch.data();
-  auto L = [&](int m) { return in + size_t(m) * capacity; };
-  auto A = [&](int m) { return in + size_t(kAttributes + m) * capacity; };
-  auto B = [&](int m) { return in + size_t(2 * kAttributes + m) * capacity; };
-  float* out_lit = in + size_t(3 * kAttributes) * capacity;
-  float *out_high = out_lit + capacity, *out_spec = out_high + capacity, *out_rim = out_spec + capacity;
-  float *out_u = out_rim + capacity, *out_v = out_u + capacity, *out_rho = out_v + capacity;
-  float *out_ndl = out_rho + capacity, *flip = out_ndl + capacity;
-  std::vector<int>& xs = band.xs;
+  const float ndc_y = (y + 0.5f) * sy - 1.f;
+  // The triangle's planes along this row, L[m](ndc_x) = row[m] + a[m] ndc_x, and their steps per pixel.
+  __m128 row[kAttributes], a[kAttributes], da[kAttributes], db[kAttributes];
+  for (int k = 0; k < kAttributes; ++k) {
+    row[k] = _mm_set1_ps(p.k[k] + p.b[k] * ndc_y);
+    a[k] = _mm_set1_ps(p.a[k]);
+    da[k] = _mm_set1_ps(p.a[k] * sx);
+    db[k] = _mm_set1_ps(p.b[k] * sy);
+  }
   const V3 light_dir{_mm_set1_ps(shading.light.x()), _mm_set1_ps(shading.light.y()),
                      _mm_set1_ps(shading.light.z())};
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.f);
   const __m128 sign_bit = _mm_castsi128_ps(_mm_set1_epi32(int(0x80000000u)));
+  const __m128 lanes = _mm_set_ps(3.5f, 2.5f, 1.5f, 0.5f);
+  for (int x = x0; x < x1; x += 4) {
+    const int n = std::min(4, x1 - x);
+    const __m128 ndc_x =
+        _mm_sub_ps(_mm_mul_ps(_mm_add_ps(_mm_set1_ps(float(x)), lanes), _mm_set1_ps(sx)), one);
+    __m128 L[kAttributes];
+    for (int k = 0; k < kAttributes; ++k) L[k] = _mm_add_ps(row[k], _mm_mul_ps(a[k], ndc_x));
+    const int valid = _mm_movemask_ps(_mm_cmpneq_ps(L[0], zero)) & ((1 << n) - 1);  // degenerate: not drawn
+    if (valid == 0) continue;
+    // The normal and to-eye vector, normalized (the sums carry the sign of L[0]).
+    const __m128 positive = _mm_cmpgt_ps(L[0], zero);
+    const __m128 sign = _mm_or_ps(_mm_and_ps(positive, one), _mm_andnot_ps(positive, _mm_set1_ps(-1.f)));
+    const V3 N{L[1], L[2], L[3]}, Vv{L[4], L[5], L[6]};
+    __m128 inn = _mm_mul_ps(sign, inv_length(N));
+    const __m128 iv = _mm_mul_ps(sign, inv_length(Vv));
+    if (m.double_sided)  // seen from behind: the normal reversed
+      inn = _mm_xor_ps(inn, _mm_and_ps(_mm_cmplt_ps(dot(N, Vv), zero), sign_bit));
+    const V3 nrm = scale(N, inn), v = scale(Vv, iv);
+    const V3 h0{_mm_add_ps(light_dir.x, v.x), _mm_add_ps(light_dir.y, v.y), _mm_add_ps(light_dir.z, v.z)};
+    const V3 h = scale(h0, inv_length(h0));
+    const __m128 ndl = dot(nrm, light_dir), spec_in = dot(nrm, h), ndv = dot(nrm, v);
+    const __m128 rim_in = _mm_sub_ps(one, _mm_max_ps(ndv, zero));
+    // fwidth from the vertex terms' slopes.
+    const __m128 i0 = reciprocal(L[0]);
+    const __m128 fw_ndl = slope_ps(da[7], db[7], da[0], db[0], i0, _mm_mul_ps(L[7], i0));
+    const __m128 fw_spec = slope_ps(da[8], db[8], da[0], db[0], i0, _mm_mul_ps(L[8], i0));
+    const __m128 fw_rim =
+        _mm_and_ps(_mm_cmpgt_ps(ndv, zero), slope_ps(da[9], db[9], da[0], db[0], i0, _mm_mul_ps(L[9], i0)));
+    const BandWidth bw_ndl = band_width(fw_ndl), bw_spec = band_width(fw_spec), bw_rim = band_width(fw_rim);
+    const __m128 lit = band_ps(ndl, bw_ndl.w, bw_ndl.inv_2w, 0.02f);
+    const __m128 high = band_ps(ndl, bw_ndl.w, bw_ndl.inv_2w, 0.8f);
+    const __m128 spec = band_ps(spec_in, bw_spec.w, bw_spec.inv_2w, 0.985f);
+    const __m128 rim = band_ps(rim_in, bw_rim.w, bw_rim.inv_2w, 0.88f);
 
-  for (int y = band.min_y; y <= band.max_y; ++y) {
-    const std::int32_t* ids = ids_.ptr<std::int32_t>(y);
-    cv::Vec3b* out = bgr.ptr<cv::Vec3b>(y);
-    const float ndc_y = (y + 0.5f) * sy - 1.f;
-    int count = 0;
-    for (int x = band.min_x; x <= band.max_x; ++x) {
-      const int id = ids[x];
-      if (id == 0) continue;
-      if (band.plane_frame[size_t(id - 1)] != frame_) setup_planes(id - 1, band);
-      const Planes& p = band.planes[size_t(id - 1)];
-      const float ndc_x = (x + 0.5f) * sx - 1.f;
-      for (int m = 0; m < kAttributes; ++m) {
-        L(m)[count] = p.k[m] + p.a[m] * ndc_x + p.b[m] * ndc_y;
-        A(m)[count] = p.a[m] * sx;
-        B(m)[count] = p.b[m] * sy;
-      }
-      flip[count] =
-          any_flags_ && material_flags_[size_t(triangle_material_[size_t(id - 1)])].double_sided ? -1.f : 0.f;
-      xs[size_t(count++)] = x;
+    __m128 texel[3] = {flat[0], flat[1], flat[2]};
+    if (sampled) {  // uv in texels: the footprint rho is in texels too
+      const __m128 u = _mm_mul_ps(L[10], i0), vv = _mm_mul_ps(L[11], i0);
+      const __m128 dux = _mm_mul_ps(_mm_sub_ps(da[10], _mm_mul_ps(u, da[0])), i0);
+      const __m128 dvx = _mm_mul_ps(_mm_sub_ps(da[11], _mm_mul_ps(vv, da[0])), i0);
+      const __m128 duy = _mm_mul_ps(_mm_sub_ps(db[10], _mm_mul_ps(u, db[0])), i0);
+      const __m128 dvy = _mm_mul_ps(_mm_sub_ps(db[11], _mm_mul_ps(vv, db[0])), i0);
+      const __m128 rx = _mm_add_ps(_mm_mul_ps(dux, dux), _mm_mul_ps(dvx, dvx));
+      const __m128 ry = _mm_add_ps(_mm_mul_ps(duy, duy), _mm_mul_ps(dvy, dvy));
+      alignas(16) float us[4], vs[4], rhos[4], rgb[12];
+      _mm_store_ps(us, u);
+      _mm_store_ps(vs, vv);
+      _mm_store_ps(rhos, _mm_sqrt_ps(_mm_max_ps(rx, ry)));
+      sample4(textures_[size_t(m.texture)], us, vs, rhos[__builtin_ctz(unsigned(valid))], valid, rgb);
+      for (int k = 0; k < 3; ++k) texel[k] = _mm_loadu_ps(rgb + 4 * k);
     }
-    if (count == 0) continue;
-    for (int i = count; i % 4 != 0; ++i) {  // pad with the last pixel (results unused)
-      for (int m = 0; m < kAttributes; ++m)
-        L(m)[i] = L(m)[count - 1], A(m)[i] = A(m)[count - 1], B(m)[i] = B(m)[count - 1];
-      flip[i] = flip[count - 1];
-    }
-
-    for (int i = 0; i < count; i += 4) {
-      __m128 l[kAttributes], a[kAttributes], b[kAttributes];
-      for (int m = 0; m < kAttributes; ++m)
-        l[m] = _mm_loadu_ps(L(m) + i), a[m] = _mm_loadu_ps(A(m) + i), b[m] = _mm_loadu_ps(B(m) + i);
-      const __m128 positive = _mm_cmpgt_ps(l[0], zero);
-      const __m128 sign = _mm_or_ps(_mm_and_ps(positive, one), _mm_andnot_ps(positive, _mm_set1_ps(-1.f)));
-      const V3 N{l[1], l[2], l[3]}, Vv{l[4], l[5], l[6]};
-      __m128 inn = _mm_mul_ps(sign, inv_length(N));
-      const __m128 iv = _mm_mul_ps(sign, inv_length(Vv));
-      // Double-sided and seen from behind: the normal reversed (as the scalar path).
-      const __m128 back =
-          _mm_and_ps(_mm_cmplt_ps(_mm_loadu_ps(flip + i), zero), _mm_cmplt_ps(dot(N, Vv), zero));
-      inn = _mm_xor_ps(inn, _mm_and_ps(back, sign_bit));
-      const V3 n = scale(N, inn), v = scale(Vv, iv);
-      const V3 h0{_mm_add_ps(light_dir.x, v.x), _mm_add_ps(light_dir.y, v.y), _mm_add_ps(light_dir.z, v.z)};
-      const __m128 ih = inv_length(h0);
-      const V3 h = scale(h0, ih);
-      const __m128 ndl = dot(n, light_dir), spec_in = dot(n, h), ndv = dot(n, v);
-      const __m128 rim_in = _mm_sub_ps(one, _mm_max_ps(ndv, zero));
-      const __m128 front = _mm_cmpgt_ps(ndv, zero);
-      __m128 fw_ndl = zero, fw_spec = zero, fw_rim = zero;
-      for (const __m128* d : {a, b}) {
-        const __m128 pn = _mm_mul_ps(dot(n, V3{d[1], d[2], d[3]}), inn);
-        const __m128 pv = _mm_mul_ps(dot(v, V3{d[4], d[5], d[6]}), iv);
-        const V3 dn{_mm_sub_ps(_mm_mul_ps(d[1], inn), _mm_mul_ps(n.x, pn)),
-                    _mm_sub_ps(_mm_mul_ps(d[2], inn), _mm_mul_ps(n.y, pn)),
-                    _mm_sub_ps(_mm_mul_ps(d[3], inn), _mm_mul_ps(n.z, pn))};
-        const V3 dv{_mm_sub_ps(_mm_mul_ps(d[4], iv), _mm_mul_ps(v.x, pv)),
-                    _mm_sub_ps(_mm_mul_ps(d[5], iv), _mm_mul_ps(v.y, pv)),
-                    _mm_sub_ps(_mm_mul_ps(d[6], iv), _mm_mul_ps(v.z, pv))};
-        const __m128 ph = dot(h, dv);
-        const V3 dh{_mm_mul_ps(_mm_sub_ps(dv.x, _mm_mul_ps(h.x, ph)), ih),
-                    _mm_mul_ps(_mm_sub_ps(dv.y, _mm_mul_ps(h.y, ph)), ih),
-                    _mm_mul_ps(_mm_sub_ps(dv.z, _mm_mul_ps(h.z, ph)), ih)};
-        fw_ndl = _mm_add_ps(fw_ndl, abs_ps(dot(dn, light_dir)));
-        fw_spec = _mm_add_ps(fw_spec, abs_ps(_mm_add_ps(dot(dn, h), dot(n, dh))));
-        fw_rim = _mm_add_ps(fw_rim, _mm_and_ps(front, abs_ps(_mm_add_ps(dot(dn, v), dot(n, dv)))));
+    __m128 rgb[3];
+    light_ps(m, shading, texel, ndl, lit, high, spec, rim, rgb);
+    // to_unorm8, stored B, G, R.
+    alignas(16) std::int32_t bytes[3][4];
+    for (int k = 0; k < 3; ++k)
+      _mm_store_si128(
+          reinterpret_cast<__m128i*>(bytes[k]),
+          _mm_cvttps_epi32(_mm_add_ps(
+              _mm_mul_ps(_mm_min_ps(_mm_max_ps(rgb[k], zero), one), _mm_set1_ps(255.f)), _mm_set1_ps(0.5f))));
+    for (int i = 0; i < n; ++i)
+      if (valid & (1 << i)) {
+        std::uint8_t* o = out + 3 * size_t(x + i);
+        o[0] = std::uint8_t(bytes[2][i]), o[1] = std::uint8_t(bytes[1][i]), o[2] = std::uint8_t(bytes[0][i]);
       }
-      _mm_storeu_ps(out_ndl + i, ndl);
-      _mm_storeu_ps(out_lit + i, band_ps(ndl, fw_ndl, 0.02f));
-      _mm_storeu_ps(out_high + i, band_ps(ndl, fw_ndl, 0.8f));
-      _mm_storeu_ps(out_spec + i, band_ps(spec_in, fw_spec, 0.985f));
-      _mm_storeu_ps(out_rim + i, band_ps(rim_in, fw_rim, 0.88f));
-      if (has_uvs) {  // uv in texels: the footprint rho is in texels too
-        const __m128 i0 = _mm_div_ps(one, l[0]), ix = _mm_div_ps(one, _mm_add_ps(l[0], a[0]));
-        const __m128 iy = _mm_div_ps(one, _mm_add_ps(l[0], b[0]));
-        const __m128 u = _mm_mul_ps(l[7], i0), vv = _mm_mul_ps(l[8], i0);
-        const __m128 dux = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[7], a[7]), ix), u);
-        const __m128 dvx = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[8], a[8]), ix), vv);
-        const __m128 duy = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[7], b[7]), iy), u);
-        const __m128 dvy = _mm_sub_ps(_mm_mul_ps(_mm_add_ps(l[8], b[8]), iy), vv);
-        const __m128 rx = _mm_add_ps(_mm_mul_ps(dux, dux), _mm_mul_ps(dvx, dvx));
-        const __m128 ry = _mm_add_ps(_mm_mul_ps(duy, duy), _mm_mul_ps(dvy, dvy));
-        _mm_storeu_ps(out_u + i, u);
-        _mm_storeu_ps(out_v + i, vv);
-        _mm_storeu_ps(out_rho + i, _mm_sqrt_ps(_mm_max_ps(rx, ry)));
-      }
-    }
-
-    int last_id = 0;  // runs of pixels share a triangle: its material looked up once a run
-    const BackEndMaterial* material = nullptr;
-    const std::vector<Level>* levels = nullptr;
-    bool sampled = false;
-    for (int i = 0; i < count; ++i) {
-      const float l0 = L(0)[i];
-      if (l0 == 0.f || l0 + A(0)[i] == 0.f || l0 + B(0)[i] == 0.f) continue;  // as the scalar path
-      const int x = xs[size_t(i)];
-      if (ids[x] != last_id) {
-        last_id = ids[x];
-        material = &mesh_.materials[size_t(triangle_material_[size_t(last_id - 1)])];
-        sampled = material->texture >= 0 && has_uvs && !textures_[size_t(material->texture)].empty();
-        if (sampled) levels = &textures_[size_t(material->texture)];
-      }
-      const BackEndMaterial& m = *material;
-      float texel[4] = {shading.base_color[0], shading.base_color[1], shading.base_color[2], 1.f};
-      if (sampled)
-        sample(*levels, out_u[i], out_v[i], out_rho[i], texel);
-      else if (m.texture >= 0)
-        texel[0] = texel[1] = texel[2] = 1.f;  // a texture that did not decode: the factor alone
-      float rgb[3];
-      light(m, shading, texel, out_ndl[i], out_lit[i], out_high[i], out_spec[i], out_rim[i], rgb);
-      out[x] = cv::Vec3b(to_unorm8(rgb[2]), to_unorm8(rgb[1]), to_unorm8(rgb[0]));
-    }
   }
 }
 #endif

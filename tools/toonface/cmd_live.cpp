@@ -180,11 +180,12 @@ void add_live_command(CLI::App& app) {
     report["panel"] = panel && panel->visible();
     if (!args->report.empty()) write_report(report, args->report);
     std::fprintf(out,
-                 "live: %s; %ld dropped; latency (arrival -> rendered) median %.2f ms, p95 %.2f ms; CPU %.2f "
-                 "ms/frame%s\n",
+                 "live: %s; %ld dropped; latency (arrival -> rendered) median %.2f ms, p95 %.2f ms; CPU per "
+                 "frame median %.2f ms, mean %.2f ms%s\n",
                  run.loop().summary().c_str(), report.value("frames_dropped", 0L),
                  report.value("latency_ms_median", 0.0), report.value("latency_ms_p95", 0.0),
-                 report["cpu_ms_per_frame"].get<double>(), run.outputs_line().c_str());
+                 report.value("cpu_ms_median", 0.0), report["cpu_ms_per_frame"].get<double>(),
+                 run.outputs_line().c_str());
     run.throw_if_outputs_failed();
   });
 }

@@ -93,6 +93,9 @@ bool FrameLoop::step(FrameFeed& feed) {
     stages.add(sinks_[i]->stage(), ms_since(t));
   }
   stages.end_frame();
+  const double cpu_now = process_cpu_ms();
+  if (last_cpu_ms_ >= 0) result_.cpu_ms.push_back(cpu_now - last_cpu_ms_);
+  last_cpu_ms_ = cpu_now;
   ++result_.frames;
   result_.tracked += out.face.tracked;
   last_ = std::move(out);
@@ -143,6 +146,10 @@ nlohmann::json FrameLoop::report() const {
   if (!r.latency_ms.empty()) {
     out["latency_ms_median"] = percentile(r.latency_ms, 0.5);
     out["latency_ms_p95"] = percentile(r.latency_ms, 0.95);
+  }
+  if (!r.cpu_ms.empty()) {
+    out["cpu_ms_median"] = percentile(r.cpu_ms, 0.5);
+    out["cpu_ms_p95"] = percentile(r.cpu_ms, 0.95);
   }
   if (r.skipped > 0) out["frames_skipped"] = r.skipped;
   if (feed_) {

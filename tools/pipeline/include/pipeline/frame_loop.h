@@ -42,6 +42,9 @@ struct LoopResult {
   double cpu_ms_per_frame = 0;     ///< process CPU time of run() (every thread) per processed frame
   StageTimes stages;               ///< decode, track, solve, render, and each sink's stage
   std::vector<double> latency_ms;  ///< arrival -> rendered (or solved, without render), per frame
+  /// Process CPU time (every thread: capture, pipeline, outputs) from the end of one frame to the end of
+  /// the next, per frame after the first: what each frame costs the machine.
+  std::vector<double> cpu_ms;
   std::vector<SinkFailure> failures;
 };
 
@@ -102,6 +105,7 @@ class FrameLoop {
   LoopResult result_;
   PipelineFrame last_;
   double cpu_ms_ = 0;  // process CPU time of run()
+  double last_cpu_ms_ = -1;  // process CPU time at the end of the last frame
 };
 
 }  // namespace toonface
