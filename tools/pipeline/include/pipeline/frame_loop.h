@@ -104,7 +104,7 @@ class FrameLoop {
   bool closed_ = false;
   LoopResult result_;
   PipelineFrame last_;
-  double cpu_ms_ = 0;  // process CPU time of run()
+  double cpu_ms_ = 0;        // process CPU time of run()
   double last_cpu_ms_ = -1;  // process CPU time at the end of the last frame
 };
 
