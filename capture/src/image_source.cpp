@@ -91,6 +91,7 @@ void ImageSource::open() {
   std::sort(files_.begin(), files_.end(), natural_less);
   first_ = read_image(0);
   info_.size = first_.size();
+  info_.native_size = info_.size;
   info_.fps = options_.fps;
   info_.frame_count = static_cast<long>(files_.size());
   open_ = true;

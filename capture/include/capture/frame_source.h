@@ -12,9 +12,10 @@ namespace toonface {
 /// What a FrameSource tells about itself once open.
 struct SourceInfo {
   std::string name;                 ///< what to show a user: a path, or "camera name (/dev/video0)"
-  cv::Size size;                    ///< frame size in pixels
+  cv::Size size;                    ///< size of the frames handed out, in pixels
   double fps = 0.0;                 ///< nominal frames per second (0 if unknown)
   std::optional<long> frame_count;  ///< exact number of frames when known (never a container's guess)
+  cv::Size native_size;             ///< the source's own size (larger than size when shrunk to a fit)
 };
 
 /// Why a stream stopped giving frames.
