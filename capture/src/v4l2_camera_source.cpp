@@ -1,9 +1,11 @@
 // A V4L2 camera streaming into a few mmap'ed buffers; every device call goes through V4l2Device.
 #include "capture/v4l2_camera_source.h"
 
+#include "capture/fit_size.h"
+#include "capture/jpeg_decoder.h"
+#include "capture/yuyv.h"
 #include "v4l2_query.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <fcntl.h>
@@ -50,6 +52,12 @@ V4l2CameraSource::V4l2CameraSource(std::shared_ptr<V4l2Device> device, std::stri
 
 V4l2CameraSource::~V4l2CameraSource() { release(); }
 
+namespace {
+
+bool is_jpeg(std::uint32_t fourcc) { return fourcc == V4L2_PIX_FMT_MJPEG || fourcc == V4L2_PIX_FMT_JPEG; }
+
+}  // namespace
+
 void V4l2CameraSource::open() {
   release();
   interrupted_ = false;
@@ -59,6 +67,7 @@ void V4l2CameraSource::open() {
   lost_after_this_frame_ = false;
   if (request_.buffers < 2) throw std::invalid_argument("a camera needs at least 2 buffers");
   if (request_.timeout_ms <= 0) throw std::invalid_argument("camera timeout must be > 0 ms");
+  fit_size({1, 1}, request_.fit);  // a negative fit is std::invalid_argument
   fd_ = device_->open(path_, O_RDWR | O_NONBLOCK);
   if (fd_ < 0) throw std::runtime_error(open_failure(path_, errno));
   try {
@@ -84,6 +93,9 @@ void V4l2CameraSource::open() {
       throw std::runtime_error("camera " + path_ + " switched to format " + fourcc_to_string(format_.fourcc) +
                                " " + std::to_string(format_.width) + "x" + std::to_string(format_.height) +
                                ", which toonface cannot decode");
+    if (format_.fourcc == V4L2_PIX_FMT_YUYV && format_.width % 2 != 0)
+      throw std::runtime_error("camera " + path_ + " gave YUYV with an odd width (" +
+                               std::to_string(format_.width) + "), which is not 4:2:2");
     int bytes_per_pixel = format_.fourcc == V4L2_PIX_FMT_YUYV ? 2 : 3;
     bytes_per_line_ = static_cast<int>(format.fmt.pix.bytesperline);
     if (bytes_per_line_ < format_.width * bytes_per_pixel) bytes_per_line_ = format_.width * bytes_per_pixel;
@@ -102,7 +114,15 @@ void V4l2CameraSource::open() {
     }
     setup_buffers();
     info_.name = camera->name + " (" + path_ + ")";
-    info_.size = {format_.width, format_.height};
+    info_.native_size = {format_.width, format_.height};
+    if (is_jpeg(format_.fourcc)) {
+      if (!jpeg_) jpeg_ = std::make_unique<JpegDecoder>();
+      info_.size = JpegDecoder::decoded_size(info_.native_size, request_.fit);
+    } else if (format_.fourcc == V4L2_PIX_FMT_YUYV) {
+      info_.size = yuyv_output_size(info_.native_size, request_.fit);
+    } else {
+      info_.size = fit_size(info_.native_size, request_.fit);
+    }
     info_.fps = format_.fps;
     info_.frame_count.reset();
   } catch (...) {
@@ -178,29 +198,33 @@ std::optional<Frame> V4l2CameraSource::lose(const std::string& what, int error) 
   return std::nullopt;
 }
 
-bool V4l2CameraSource::decode(const Buffer& buffer, std::size_t bytes, cv::Mat& out) const {
+bool V4l2CameraSource::decode(const Buffer& buffer, std::size_t bytes, cv::Mat& out) {
   bytes = std::min(bytes, buffer.length);
-  if (format_.fourcc == V4L2_PIX_FMT_MJPEG || format_.fourcc == V4L2_PIX_FMT_JPEG) {
-    cv::Mat raw(1, static_cast<int>(bytes), CV_8U, buffer.start);
+  const auto* data = static_cast<const std::uint8_t*>(buffer.start);
+  if (is_jpeg(format_.fourcc)) {
     try {
-      out = cv::imdecode(raw, cv::IMREAD_COLOR);
-    } catch (const cv::Exception&) {
-      return false;
+      out = jpeg_->decode(data, bytes, request_.fit);
+    } catch (const std::runtime_error&) {
+      return false;  // a bad or cut JPEG from the camera: a counted drop
     }
-    return !out.empty() && out.type() == CV_8UC3;
+    return true;
   }
   int bytes_per_pixel = format_.fourcc == V4L2_PIX_FMT_YUYV ? 2 : 3;
   std::size_t needed = static_cast<std::size_t>(bytes_per_line_) * (format_.height - 1) +
                        static_cast<std::size_t>(format_.width) * bytes_per_pixel;
   if (bytes < needed) return false;  // a short frame: the camera sent less than one image
-  cv::Mat image(format_.height, format_.width, bytes_per_pixel == 2 ? CV_8UC2 : CV_8UC3, buffer.start,
+  if (format_.fourcc == V4L2_PIX_FMT_YUYV) {
+    out = yuyv_to_bgr(data, {format_.width, format_.height}, static_cast<std::size_t>(bytes_per_line_),
+                      request_.fit);
+    return true;
+  }
+  cv::Mat image(format_.height, format_.width, CV_8UC3, buffer.start,
                 static_cast<std::size_t>(bytes_per_line_));
-  if (format_.fourcc == V4L2_PIX_FMT_YUYV)
-    cv::cvtColor(image, out, cv::COLOR_YUV2BGR_YUYV);
-  else if (format_.fourcc == V4L2_PIX_FMT_RGB24)
+  if (format_.fourcc == V4L2_PIX_FMT_RGB24)
     cv::cvtColor(image, out, cv::COLOR_RGB2BGR);
   else
     out = image.clone();
+  out = shrink_to_fit(out, request_.fit);
   return true;
 }
 

@@ -58,6 +58,8 @@ struct FakeCamera {
   bool qbuf_fails_when_lost = true;  ///< false: the loss shows first at the next DQBUF
   bool silent = false;               ///< streams but never delivers a frame
   std::set<long> corrupt_frames;     ///< frame numbers delivered as garbage
+  std::set<long> cut_frames;         ///< MJPEG frame numbers delivered cut in half (no end marker)
+  cv::Mat picture;                   ///< non-empty: every frame shows it (resized), not a flat colour
   // Counters
   long frames_delivered = 0;
   std::map<std::uint32_t, long> dequeues_per_buffer;
@@ -463,9 +465,11 @@ class FakeV4l2Device : public V4l2Device {
       return 64;
     }
     cv::Mat bgr(int(s.height), int(s.width), CV_8UC3, fake_frame_colour(n));
+    if (!s.camera->picture.empty()) cv::resize(s.camera->picture, bgr, bgr.size(), 0.0, 0.0, cv::INTER_AREA);
     if (s.format == V4L2_PIX_FMT_MJPEG) {
       std::vector<unsigned char> jpeg;
       cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 95});
+      if (s.camera->cut_frames.count(n)) jpeg.resize(jpeg.size() / 2);
       std::copy(jpeg.begin(), jpeg.end(), data.begin());
       return jpeg.size();
     }

@@ -2,7 +2,10 @@
 // device loss (ENODEV, EIO, silence) and retry.
 #include "capture/v4l2_camera_source.h"
 
+#include "capture/jpeg_decoder.h"
+
 #include "fake_v4l2_device.h"
+#include "mjpeg_clip.h"
 
 #include <gtest/gtest.h>
 
@@ -348,4 +351,110 @@ TEST(V4l2Listing, DescribeCameraForUsers) {
             "/dev/video0  HD Webcam C525  (uvcvideo, usb-fake-1)\n"
             "  YUYV  YUYV 4:2:2: 640x480 @ 30/15 fps, 320x240 @ 30 fps, 1280x720 @ 10 fps\n"
             "  MJPG  Motion-JPEG: 640x480 @ 30/15 fps, 1280x720 @ 30 fps, 320x240 @ 30 fps\n");
+}
+
+// --- A fit: the frames handed out are small, the capture stays at the negotiated size.
+
+namespace {
+
+cv::Mat textured_picture() {
+  std::vector<cv::Mat> frames = test::synthetic_human_frames(TOONFACE_SOURCE_DIR, 1);
+  EXPECT_EQ(frames.size(), 1u);
+  return frames.empty() ? cv::Mat(720, 1280, CV_8UC3, cv::Scalar(90, 120, 160)) : frames[0];
+}
+
+FakeCamera only_format(std::uint32_t fourcc) {
+  FakeCamera camera = test::typical_webcam();
+  std::erase_if(camera.formats, [&](const test::FakeFormat& f) { return f.fourcc != fourcc; });
+  return camera;
+}
+
+/// The first frame of a 1280x720 capture of \p camera with \p fit.
+Frame first_frame(const FakeCamera& camera, cv::Size fit, SourceInfo* info = nullptr) {
+  auto device = device_with(camera);
+  V4l2CameraSource source(device, "/dev/video0", {.width = 1280, .height = 720, .fps = 30, .fit = fit});
+  source.open();
+  if (info) *info = source.info();
+  auto frame = source.next();
+  EXPECT_TRUE(frame.has_value());
+  return frame ? *frame : Frame{};
+}
+
+}  // namespace
+
+TEST(V4l2CameraSource, MjpegWithAFitIsDecodedAtTheDctScale) {
+  auto device = device_with(only_format(V4L2_PIX_FMT_MJPEG));
+  V4l2CameraSource source(device, "/dev/video0",
+                          {.width = 1280, .height = 720, .fps = 30, .fit = {640, 480}});
+  source.open();
+  EXPECT_EQ(source.format().width, 1280) << "the camera still captures at 720p";
+  EXPECT_EQ(source.info().size, cv::Size(640, 360));
+  EXPECT_EQ(source.info().native_size, cv::Size(1280, 720));
+  for (long n = 0; n < 4; ++n) {
+    auto frame = source.next();
+    ASSERT_TRUE(frame);
+    EXPECT_EQ(frame->image.size(), cv::Size(640, 360));
+    expect_colour(*frame, n, 3.0);
+  }
+}
+
+TEST(V4l2CameraSource, YuyvWithAFitIsConvertedShrunk) {
+  FakeCamera camera = only_format(V4L2_PIX_FMT_YUYV);
+  auto device = device_with(camera);
+  V4l2CameraSource source(device, "/dev/video0",
+                          {.width = 1280, .height = 720, .fps = 10, .fit = {640, 480}});
+  source.open();
+  ASSERT_EQ(fourcc_to_string(source.format().fourcc), "YUYV");
+  EXPECT_EQ(source.info().size, cv::Size(640, 360));
+  EXPECT_EQ(source.info().native_size, cv::Size(1280, 720));
+  for (long n = 0; n < 3; ++n) {
+    auto frame = source.next();
+    ASSERT_TRUE(frame);
+    EXPECT_EQ(frame->image.size(), cv::Size(640, 360));
+    expect_colour(*frame, n, 3.0);
+  }
+}
+
+TEST(V4l2CameraSource, FittedFramesAreCloseToTheFullFramesShrunk) {
+  for (std::uint32_t fourcc : {V4L2_PIX_FMT_MJPEG, V4L2_PIX_FMT_YUYV}) {
+    FakeCamera camera = only_format(fourcc);
+    camera.picture = textured_picture();
+    Frame full = first_frame(camera, {});
+    SourceInfo info;
+    Frame fitted = first_frame(camera, {640, 480}, &info);
+    ASSERT_EQ(full.image.size(), cv::Size(1280, 720));
+    ASSERT_EQ(fitted.image.size(), cv::Size(640, 360)) << fourcc_to_string(fourcc);
+    EXPECT_EQ(info.size, fitted.image.size());
+    cv::Mat shrunk;
+    cv::resize(full.image, shrunk, fitted.image.size(), 0.0, 0.0, cv::INTER_AREA);
+    EXPECT_LT(test::mean_abs_diff(fitted.image, shrunk), fourcc == V4L2_PIX_FMT_YUYV ? 2.0 : 3.0)
+        << fourcc_to_string(fourcc);
+  }
+}
+
+TEST(V4l2CameraSource, CutAndGarbageMjpegBuffersAreCountedDrops) {
+  FakeCamera camera = only_format(V4L2_PIX_FMT_MJPEG);
+  camera.cut_frames = {1, 2};
+  camera.corrupt_frames = {4};
+  auto device = device_with(camera);
+  V4l2CameraSource source(device, "/dev/video0", {.width = 640, .height = 480, .fit = {320, 240}});
+  source.open();
+  for (long n : {0L, 3L, 5L, 6L}) {
+    auto frame = source.next();
+    ASSERT_TRUE(frame);
+    EXPECT_EQ(frame->image.size(), cv::Size(320, 240));
+    expect_colour(*frame, n, 3.0);
+  }
+  EXPECT_EQ(source.corrupt_frames(), 3);
+  EXPECT_EQ(source.end().reason, StreamEnd::none);
+}
+
+TEST(V4l2CameraSource, AFitLargerThanTheCaptureChangesNothing) {
+  auto device = device_with(only_format(V4L2_PIX_FMT_MJPEG));
+  V4l2CameraSource source(device, "/dev/video0", {.width = 640, .height = 480, .fit = {1280, 720}});
+  source.open();
+  EXPECT_EQ(source.info().size, cv::Size(640, 480));
+  EXPECT_EQ(source.next()->image.size(), cv::Size(640, 480));
+  V4l2CameraSource negative(device, "/dev/video0", {.fit = {-1, 0}});
+  EXPECT_THROW(negative.open(), std::invalid_argument);
 }

@@ -11,6 +11,8 @@
 
 namespace toonface {
 
+class JpegDecoder;
+
 /// One frame size a pixel format offers, with the rates the driver lists for it.
 struct CameraFrameSize {
   int width = 0;
@@ -46,6 +48,11 @@ struct CameraRequest {
   double fps = 30.0;
   int buffers = 3;        ///< driver buffers: few keep latency low (2-3); at least 2
   int timeout_ms = 2000;  ///< a camera silent this long is treated as lost
+  /// Frames handed out fit inside this size (0x0: the capture size). The camera still captures at
+  /// width x height; MJPEG frames are decoded at the largest DCT scale that fits (JpegDecoder), YUYV
+  /// frames converted shrunk by the integer factor that fits (yuyv_to_bgr), others shrunk with
+  /// cv::INTER_AREA to fit_size.
+  cv::Size fit{};
 };
 
 /// The format to ask the driver for.
@@ -91,7 +98,9 @@ CameraFormat choose_camera_format(const CameraInfo& camera, const CameraRequest&
 /// Ensures: open() negotiates a format with choose_camera_format and the driver (which may adjust it:
 /// format() tells what was agreed); frames are BGR8 with timestamp_s = the driver's timestamp
 /// (CLOCK_MONOTONIC seconds, the same clock as CaptureClock) or the arrival time when the driver gives
-/// none; a corrupt frame (bad JPEG, error flag) is skipped and counted; a camera that disappears
+/// none; frames fit inside request.fit (info().size says their size, info().native_size the capture
+/// size); a corrupt frame (a JPEG that does not decode or is cut, error flag, short buffer) is skipped
+/// and counted; a camera that disappears
 /// (ENODEV, EIO) or stays silent for timeout_ms ends the stream with StreamEnd::device_lost and a
 /// message, releases the device, and can be re-opened with open(); next() never blocks longer than
 /// timeout_ms.
@@ -101,7 +110,8 @@ class V4l2CameraSource : public FrameSource {
   ~V4l2CameraSource() override;
 
   /// \throw std::runtime_error naming the camera: absent, busy, not a capture device, no decodable
-  /// format, streaming or buffer setup refused.
+  /// format, streaming or buffer setup refused; std::invalid_argument for fewer than 2 buffers, a
+  /// timeout <= 0 or a negative fit.
   void open() override;
   std::optional<Frame> next() override;
   void close() override;
@@ -125,7 +135,7 @@ class V4l2CameraSource : public FrameSource {
   void setup_buffers();
   void release();
   std::optional<Frame> lose(const std::string& what, int error);
-  bool decode(const Buffer& buffer, std::size_t bytes, cv::Mat& out) const;
+  bool decode(const Buffer& buffer, std::size_t bytes, cv::Mat& out);
 
   std::shared_ptr<V4l2Device> device_;
   std::string path_;
@@ -135,6 +145,7 @@ class V4l2CameraSource : public FrameSource {
   int fd_ = -1;
   bool streaming_ = false;
   std::vector<Buffer> buffers_;
+  std::unique_ptr<JpegDecoder> jpeg_;  // MJPEG formats only
   SourceInfo info_;
   EndOfStream end_;
   long delivered_ = 0;
