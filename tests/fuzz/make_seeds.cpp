@@ -1,11 +1,14 @@
 // Writes the binary seed inputs of the fuzz corpus (tests/fuzz/corpus/*/): small but valid files of
 // each binary format, made by the project's own writers so that they follow the format exactly.
-//   fuzz_make_seeds CORPUS_FOLDER    (writes pca/, asm/, ict/, ply/, glb/, avatar_json/ seeds below it)
+//   fuzz_make_seeds CORPUS_FOLDER    (writes pca/, asm/, ict/, ply/, glb/, avatar_json/, jpeg/ seeds below
+//   it)
 #include <avatar/avatar_format.h>
 #include <avatar/mesh_io.h>
 #include <avatar/pca_model.h>
 #include <training/asm_training.h>
 
+#include <turbojpeg.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "meshopt_glb.h"
@@ -130,6 +133,67 @@ void write_meshopt(const fs::path& corpus) {
       .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
+// Small JPEGs of the kinds cameras and MJPEG files carry (4:2:0, 4:2:2, 4:4:4, grey, progressive,
+// restart markers, no Huffman tables as in UVC MJPEG, padding after the end marker, a cut one).
+void write_jpeg(const fs::path& dir) {
+  cv::Mat image(48, 64, CV_8UC3);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) image.at<cv::Vec3b>(y, x) = cv::Vec3b(4 * x, 5 * y, (x * y) % 256);
+  cv::circle(image, {32, 24}, 12, cv::Scalar(255, 255, 255), cv::FILLED);
+  auto save = [&](const std::string& name, const cv::Mat& img, std::vector<int> params) {
+    std::vector<unsigned char> bytes;
+    params.insert(params.end(), {cv::IMWRITE_JPEG_QUALITY, 75});
+    cv::imencode(".jpg", img, bytes, params);
+    std::ofstream(dir / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    return bytes;
+  };
+  auto write = [&](const std::string& name, const std::vector<unsigned char>& bytes) {
+    std::ofstream(dir / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  };
+  std::vector<unsigned char> plain = save("seed_420.jpg", image, {});
+  save("seed_progressive.jpg", image, {cv::IMWRITE_JPEG_PROGRESSIVE, 1});
+  save("seed_restart.jpg", image, {cv::IMWRITE_JPEG_RST_INTERVAL, 2});
+  cv::Mat grey, odd;
+  cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  save("seed_grey.jpg", grey, {});
+  cv::resize(image, odd, {17, 13});
+  save("seed_17x13.jpg", odd, {});
+  // Other chroma subsamplings (OpenCV 4.6's writer only does 4:2:0).
+  tjhandle handle = tjInitCompress();
+  for (auto [name, subsampling] :
+       {std::pair{"seed_422.jpg", TJSAMP_422}, std::pair{"seed_444.jpg", TJSAMP_444},
+        std::pair{"seed_440.jpg", TJSAMP_440}}) {
+    unsigned char* buffer = nullptr;
+    unsigned long size = 0;
+    if (tjCompress2(handle, image.data, image.cols, int(image.step), image.rows, TJPF_BGR, &buffer, &size,
+                    subsampling, 75, 0) == 0)
+      write(name, std::vector<unsigned char>(buffer, buffer + size));
+    tjFree(buffer);
+  }
+  tjDestroy(handle);
+  // UVC MJPEG frames leave out the Huffman tables (DHT, FF C4): the decoder must use the standard ones.
+  std::vector<unsigned char> no_dht;
+  for (std::size_t i = 0; i < plain.size();) {
+    if (i + 3 < plain.size() && plain[i] == 0xFF && plain[i + 1] == 0xC4) {
+      i += 2 + (plain[i + 2] << 8 | plain[i + 3]);
+      continue;
+    }
+    if (i + 1 < plain.size() && plain[i] == 0xFF && plain[i + 1] == 0xDA) {  // start of scan: the rest as is
+      no_dht.insert(no_dht.end(), plain.begin() + std::ptrdiff_t(i), plain.end());
+      break;
+    }
+    no_dht.push_back(plain[i++]);
+  }
+  write("seed_no_dht.jpg", no_dht);
+  std::vector<unsigned char> padded = plain;
+  padded.resize(plain.size() + 64, 0);
+  write("seed_padded.jpg", padded);
+  write("seed_cut.jpg",
+        std::vector<unsigned char>(plain.begin(), plain.begin() + std::ptrdiff_t(plain.size() / 2)));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -138,7 +202,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root(argv[1]);
-  for (const char* sub : {"pca", "asm", "ict", "ply", "glb", "avatar_json"})
+  for (const char* sub : {"pca", "asm", "ict", "ply", "glb", "avatar_json", "jpeg"})
     fs::create_directories(root / sub);
   write_pca(root / "pca");
   write_asm(root / "asm");
@@ -146,6 +210,7 @@ int main(int argc, char** argv) {
   write_mesh(grid_mesh(3), (root / "ply" / "seed_binary.ply").string());
   write_avatar(root);
   write_meshopt(root);
+  write_jpeg(root / "jpeg");
   std::printf("seeds written under %s\n", root.c_str());
   return 0;
 }
