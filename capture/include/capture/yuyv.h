@@ -22,10 +22,12 @@ cv::Size yuyv_output_size(cv::Size source, cv::Size fit);
 /// bytes_per_line * (height - 1) + 2 * width bytes; bytes_per_line >= 2 * width.
 /// Ensures: an owned CV_8UC3 image of yuyv_output_size(size, fit). With k == 1 it is exactly
 /// cv::cvtColor(COLOR_YUV2BGR_YUYV); with k > 1 each output pixel is one k x k block: the mean of its
-/// k*k Y samples and of the U and V samples of its pixels, then the same BT.601 limited-range
-/// conversion as OpenCV's (within 1-2 of 255 of cvtColor + cv::resize(INTER_AREA), which converts
-/// before averaging). The last width % k columns and height % k rows are left out.
-/// \throw std::invalid_argument if the requirements on size and bytes_per_line do not hold.
+/// k*k Y samples and of the U and V samples of its pixels, then OpenCV's BT.601 limited-range
+/// conversion (its coefficients, to within 1 of its rounding; on average within 1-2 of 255 of
+/// cvtColor + cv::resize(INTER_AREA), which converts before averaging); for an even k > 2 the 2x2
+/// blocks are converted and then averaged (k/2 x k/2) with cv::INTER_AREA. The last width % k columns and
+/// height % k rows are left out. \throw std::invalid_argument if the requirements on size and bytes_per_line
+/// do not hold.
 cv::Mat yuyv_to_bgr(const std::uint8_t* data, cv::Size size, std::size_t bytes_per_line, cv::Size fit = {});
 
 }  // namespace toonface
