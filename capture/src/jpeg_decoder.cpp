@@ -14,13 +14,14 @@ namespace toonface {
 
 namespace {
 
-// Accurate integer IDCT (turbojpeg's default), not TJFLAG_FASTDCT. Measured on frames of
-// recordings/synthetic_human.mp4 upscaled to 1280x720 (tests/capture/jpeg_decoder.cpp prints it):
-// FASTDCT differs from the accurate IDCT by a mean of ~0.1-0.2 of 255 at full size and not at all at
-// 1/2 (scaled IDCTs have one implementation), and saved ~3% of the full-size decode time on this
-// machine. Too little gain for a known precision loss, and the live path decodes scaled anyway.
+// Accurate integer IDCT (turbojpeg's default), not TJFLAG_FASTDCT; but TJFLAG_FASTUPSAMPLE. Measured
+// with bench_capture's BM_TurboJpeg720pFlags on a 1280x720 frame of recordings/synthetic_human.mp4
+// (taskset -c 0): FASTDCT moves pixels by a mean of 1.09 of 255 at full size (0.92 at 1/2) for 9% less
+// time at full size and none at 1/2 -- a visible precision loss for little, and the live path decodes
+// scaled. FASTUPSAMPLE (nearest chroma upsampling instead of the triangle filter) moves them by 0.06 for
+// 21% less time at full size and changes nothing at 1/2 (4:2:0 chroma is already at 1/2 there).
 // TJFLAG_LIMITSCANS: a progressive JPEG with an absurd number of scans is an error, not minutes of work.
-constexpr int decode_flags = TJFLAG_LIMITSCANS;
+constexpr int decode_flags = TJFLAG_FASTUPSAMPLE | TJFLAG_LIMITSCANS;
 
 int ceil_scaled(int length, JpegScale scale) { return (length * scale.num + scale.denom - 1) / scale.denom; }
 

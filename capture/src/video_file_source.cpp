@@ -97,7 +97,7 @@ void VideoFileSource::open() {
   }
   has_pending_ = true;
   info_.size = pending_.size();
-  if (mjpeg_) info_.native_size = mjpeg_->size();
+  if (mjpeg_) info_.native_size = mjpeg_->size().area() > 0 ? mjpeg_->size() : info_.size;
 }
 
 long VideoFileSource::count_mjpeg_frames() {

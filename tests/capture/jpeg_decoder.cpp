@@ -231,3 +231,27 @@ TEST(JpegDecoder, MovesKeepTheHandle) {
   c = std::move(b);
   EXPECT_EQ(c.decode(jpeg.data(), jpeg.size(), {32, 32}).size(), cv::Size(32, 24));
 }
+
+TEST(JpegDecoder, UvcFramesWithoutHuffmanTablesUseTheStandardOnes) {
+  // UVC cameras' MJPEG leaves out the DHT segments (FF C4); every decoder falls back to the tables of
+  // the JPEG standard's annex K, which libjpeg's encoder (OpenCV's imencode) uses too.
+  cv::Mat frame = frame_720p();
+  std::vector<std::uint8_t> jpeg = encode(frame), stripped;
+  for (std::size_t i = 0; i < jpeg.size();) {
+    if (jpeg[i] == 0xFF && jpeg[i + 1] == 0xC4) {
+      i += 2 + (jpeg[i + 2] << 8 | jpeg[i + 3]);
+      continue;
+    }
+    if (jpeg[i] == 0xFF && jpeg[i + 1] == 0xDA) {
+      stripped.insert(stripped.end(), jpeg.begin() + static_cast<std::ptrdiff_t>(i), jpeg.end());
+      break;
+    }
+    stripped.push_back(jpeg[i++]);
+  }
+  ASSERT_LT(stripped.size(), jpeg.size());
+  JpegDecoder decoder;
+  cv::Mat with = decoder.decode(jpeg.data(), jpeg.size(), {640, 480});
+  cv::Mat without = decoder.decode(stripped.data(), stripped.size(), {640, 480});
+  EXPECT_EQ(cv::norm(with, without, cv::NORM_INF), 0.0);
+  EXPECT_EQ(decoder.warnings(), 0);
+}
