@@ -36,3 +36,4 @@ foreach(src ${bench_srcs})
   target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(bench_${name} PRIVATE TOONFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+target_link_libraries(bench_capture PRIVATE PkgConfig::TURBOJPEG opencv_imgproc)  # the flags measured raw
