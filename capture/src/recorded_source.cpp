@@ -8,7 +8,8 @@
 
 namespace toonface {
 
-std::unique_ptr<FrameSource> make_recorded_source(const std::string& path, Pacing pacing, double image_fps) {
+std::unique_ptr<FrameSource> make_recorded_source(const std::string& path, Pacing pacing, double image_fps,
+                                                  cv::Size fit) {
   namespace fs = std::filesystem;
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -18,7 +19,7 @@ std::unique_ptr<FrameSource> make_recorded_source(const std::string& path, Pacin
   std::error_code ec;
   if (fs::is_directory(path, ec) || path.find_first_of("*?[") != std::string::npos || image)
     return std::make_unique<ImageSource>(path, ImageSourceOptions{.fps = image_fps, .pacing = pacing});
-  return std::make_unique<VideoFileSource>(path, VideoFileOptions{.pacing = pacing});
+  return std::make_unique<VideoFileSource>(path, VideoFileOptions{.pacing = pacing, .fit = fit});
 }
 
 }  // namespace toonface

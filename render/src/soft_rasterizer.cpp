@@ -9,9 +9,7 @@
 #include <thread>
 #include <type_traits>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "small_triangles.h"
 
 namespace toonface {
 
@@ -374,57 +372,24 @@ void SoftRasterizer::raster_triangle(const float* fx, const float* fy, const flo
 
   bool any = false;
 #if defined(__SSE2__)
-  // Opaque triangles under 64 px in both directions (nearly all of a head's): four pixels at a time, the
-  // edge functions in 32 bits (|values| < 2^30 at that size).
+  // Opaque triangles under 64 px in both directions (nearly all of a head's): several pixels at a time,
+  // the edge functions in 32 bits (|values| < 2^30 at that size).
   const std::int64_t extent = 64 << kSubBits;
   if constexpr (std::is_same_v<Fragment, OpaqueFragment>)
     if (std::max({x0, x1, x2}) - std::min({x0, x1, x2}) < extent &&
         std::max({y0, y1, y2}) - std::min({y0, y1, y2}) < extent) {
-      const auto lane_steps = [&](const Edge& e) {  // the four lanes' offsets, and four pixels' step
-        const std::int32_t d = static_cast<std::int32_t>(-e.dy * step);
-        return std::pair(_mm_set_epi32(3 * d, 2 * d, d, 0), _mm_set1_epi32(4 * d));
-      };
-      const auto [off0, step0] = lane_steps(e12);
-      const auto [off1, step1] = lane_steps(e20);
-      const auto [off2, step2] = lane_steps(e01);
-      const float step_z = static_cast<float>(dzdx);
-      const __m128 z_lanes = _mm_mul_ps(_mm_set_ps(3, 2, 1, 0), _mm_set1_ps(step_z));
-      const __m128 z_step = _mm_set1_ps(4 * step_z);
-      const __m128i lane = _mm_set_epi32(3, 2, 1, 0), id4 = _mm_set1_epi32(id);
-      const __m128 zero = _mm_setzero_ps();
-      int drew = 0;
-      for (int py = by0; py <= by1; ++py) {
-        __m128i w0 = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(e12.value + e12.bias)), off0);
-        __m128i w1 = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(e20.value + e20.bias)), off1);
-        __m128i w2 = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(e01.value + e01.bias)), off2);
-        __m128 z = _mm_add_ps(_mm_set1_ps(static_cast<float>(z_row0 + (py - by0) * dzdy)), z_lanes);
-        float* depth = depth_.ptr<float>(py);
-        std::int32_t* ids = ids_.ptr<std::int32_t>(py);
-        for (int px = bx0; px <= bx1; px += 4) {
-          // Inside all three edges (no sign bit) and left of the box's right end.
-          const __m128i inside =
-              _mm_and_si128(_mm_cmpgt_epi32(_mm_or_si128(_mm_or_si128(w0, w1), w2), _mm_set1_epi32(-1)),
-                            _mm_cmplt_epi32(lane, _mm_set1_epi32(bx1 - px + 1)));
-          if (_mm_movemask_epi8(inside)) {
-            const __m128 d = _mm_loadu_ps(depth + px);
-            const __m128 pass =
-                _mm_and_ps(_mm_castsi128_ps(inside), _mm_and_ps(_mm_cmplt_ps(z, d), _mm_cmpge_ps(z, zero)));
-            if (const int m = _mm_movemask_ps(pass)) {
-              drew |= m;
-              _mm_storeu_ps(depth + px, _mm_or_ps(_mm_and_ps(pass, z), _mm_andnot_ps(pass, d)));
-              const __m128i old_ids = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + px));
-              const __m128i keep = _mm_castps_si128(pass);
-              _mm_storeu_si128(reinterpret_cast<__m128i*>(ids + px),
-                               _mm_or_si128(_mm_and_si128(keep, id4), _mm_andnot_si128(keep, old_ids)));
-            }
-          }
-          w0 = _mm_add_epi32(w0, step0), w1 = _mm_add_epi32(w1, step1), w2 = _mm_add_epi32(w2, step2);
-          z = _mm_add_ps(z, z_step);
-        }
-        e12.value += e12.dx * step, e20.value += e20.dx * step, e01.value += e01.dx * step;
+      detail::SmallTriangle small;
+      const Edge* edges[3] = {&e12, &e20, &e01};
+      for (int k = 0; k < 3; ++k) {
+        small.edge[k] = static_cast<std::int32_t>(edges[k]->value + edges[k]->bias);
+        small.step_x[k] = static_cast<std::int32_t>(-edges[k]->dy * step);
+        small.step_y[k] = static_cast<std::int32_t>(edges[k]->dx * step);
       }
-      any = drew != 0;
-      if (any) {
+      small.z = static_cast<float>(z_row0), small.dz_dx = static_cast<float>(dzdx);
+      small.dz_dy = static_cast<float>(dzdy);
+      small.x0 = bx0, small.x1 = bx1, small.y0 = by0, small.y1 = by1, small.id = id;
+      const detail::DepthIdTarget target{depth_.ptr<float>(), ids_.ptr<std::int32_t>(), depth_.step1()};
+      if (detail::raster_small_sse2(small, target)) {
         band.min_x = std::min(band.min_x, bx0), band.max_x = std::max(band.max_x, bx1);
         band.min_y = std::min(band.min_y, by0), band.max_y = std::max(band.max_y, by1);
       }

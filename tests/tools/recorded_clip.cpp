@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -56,6 +58,23 @@ double mean_where(const LiveLinkTake& take, int column, const std::vector<ArkitW
     if (when(truth[f])) sum += take.weights[f][size_t(column)], ++n;
   EXPECT_GT(n, 0) << "no frame of the truth qualifies";
   return n > 0 ? sum / n : 0.0;
+}
+
+// The truth comparison's bars (the measured figures of docs/design/recordings.md, with margin).
+void expect_within_bars(const ClipScore& score) {
+  EXPECT_LT(score.weights_mae, kWeightsMaeBar);
+  for (const auto& [shape, bar] : kShapeBars) EXPECT_LT(score.shape_mae.at(shape), bar) << shape;
+  EXPECT_LT(score.undriven_mean, kUndrivenBar);
+  EXPECT_LT(score.yaw_deg.median, kYawMedianBar);
+  EXPECT_LT(score.yaw_deg.mean, kYawMeanBar);
+  EXPECT_LT(score.pitch_deg.median, kPitchMedianBar);
+  EXPECT_LT(score.pitch_deg.mean, kPitchMeanBar);
+  EXPECT_LT(score.roll_deg.median, kRollMedianBar);
+  EXPECT_LT(score.roll_deg.mean, kRollMeanBar);
+  EXPECT_GT(score.pose_gain.x(), kYawGainMin);
+  EXPECT_GT(score.pose_gain.y(), kPitchGainMin);
+  EXPECT_GT(score.pose_gain.z(), kRollGainMin);
+  EXPECT_LT(score.pose_gain.z(), kRollGainMax);
 }
 
 std::string read_text(const std::string& path) {
@@ -103,20 +122,7 @@ TEST(RecordedClip, ReplaysOnAFreshMachineCloseToTheTruth) {
   const ClipScore score = compare_with_truth(truth, measured);
   std::cout << "recorded clip vs truth: " << clip_score_json(score).dump(2) << "\n";
   EXPECT_EQ(score.frames, frames);
-  // Bars: the measured figures (docs/design/recordings.md) with margin.
-  EXPECT_LT(score.weights_mae, kWeightsMaeBar);
-  for (const auto& [shape, bar] : kShapeBars) EXPECT_LT(score.shape_mae.at(shape), bar) << shape;
-  EXPECT_LT(score.undriven_mean, kUndrivenBar);
-  EXPECT_LT(score.yaw_deg.median, kYawMedianBar);
-  EXPECT_LT(score.yaw_deg.mean, kYawMeanBar);
-  EXPECT_LT(score.pitch_deg.median, kPitchMedianBar);
-  EXPECT_LT(score.pitch_deg.mean, kPitchMeanBar);
-  EXPECT_LT(score.roll_deg.median, kRollMedianBar);
-  EXPECT_LT(score.roll_deg.mean, kRollMeanBar);
-  EXPECT_GT(score.pose_gain.x(), kYawGainMin);
-  EXPECT_GT(score.pose_gain.y(), kPitchGainMin);
-  EXPECT_GT(score.pose_gain.z(), kRollGainMin);
-  EXPECT_LT(score.pose_gain.z(), kRollGainMax);
+  expect_within_bars(score);
 
   // What the MAE hides: the jaw is recovered well below answering 0 (measured 0.020 against 0.044); blinks
   // and winks are seen (closed eyes read 1.00, the open eye of a wink 0.18 and 0.21, open eyes 0.04).
@@ -133,6 +139,50 @@ TEST(RecordedClip, ReplaysOnAFreshMachineCloseToTheTruth) {
   EXPECT_LT(mean_where(measured, left, truth.weights, only(right, left)), 0.4);   // a right wink
   EXPECT_LT(mean_where(measured, left, truth.weights, open), 0.1);
   EXPECT_LT(mean_where(measured, right, truth.weights, open), 0.1);
+}
+
+// What a 720p webcam records: the clip upscaled into a 1280x720 MJPEG frame (pillarboxed, the face 1.5x
+// larger), replayed with the default --input-size: decoded at half scale (640x360, the face three quarters
+// of the committed clip's) and tracked as close to the truth, within the same bars.
+TEST(RecordedClip, AsA720pMjpegWebcamRecordingItReplaysWithinTheSameBars) {
+  const LiveLinkTake truth = read_live_link_csv(truth_path());
+  const long frames = long(truth.weights.size());
+  const std::string dir = test::scratch_dir("recorded_clip_720p");
+  const std::string empty = dir + "/empty-data";
+  std::filesystem::create_directories(empty);
+  const std::string clip = dir + "/clip720.avi";
+  {
+    cv::VideoWriter writer(clip, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {1280, 720});
+    ASSERT_TRUE(writer.isOpened());
+    for (const cv::Mat& frame : test::read_video_frames(clip_path())) {
+      cv::Mat big(720, 1280, CV_8UC3, cv::Scalar(40, 40, 40));
+      cv::resize(frame, big(cv::Rect(160, 0, 960, 720)), {960, 720}, 0, 0, cv::INTER_LINEAR);
+      writer.write(big);
+    }
+  }
+  const test::CommandResult r = run_fresh(empty, "replay " + clip + " --headless --report " + dir +
+                                                     "/r.json --weights " + dir + "/w.csv --data " + empty);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("1280x720 decoded at 640x360"), std::string::npos) << r.output;
+  const nlohmann::json report = nlohmann::json::parse(read_text(dir + "/r.json"));
+  EXPECT_EQ(report["native_size"], nlohmann::json({1280, 720}));
+  EXPECT_EQ(report["input_size"], nlohmann::json({640, 360}));
+  EXPECT_EQ(report["frames"].get<long>(), frames);
+  const LiveLinkTake measured = read_live_link_csv(dir + "/w.csv");
+  ASSERT_EQ(long(measured.weights.size()), frames);
+  const ClipScore score = compare_with_truth(truth, measured);
+  std::cout << "720p MJPEG clip vs truth: " << clip_score_json(score).dump(2) << "\n";
+  expect_within_bars(score);
+
+  // --input-size native keeps the camera's size; a bad value is one line.
+  const test::CommandResult native =
+      run_fresh(empty, "replay " + clip + " --headless --input-size native --report " + dir +
+                           "/n.json --data " + empty);
+  ASSERT_EQ(native.code, 0) << native.output;
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir + "/n.json"))["input_size"], nlohmann::json({1280, 720}));
+  const test::CommandResult bad = run_fresh(empty, "replay " + clip + " --input-size 12x");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.output.find("--input-size '12x': use WIDTHxHEIGHT"), std::string::npos) << bad.output;
 }
 
 TEST(RecordedClip, RenderClipIsDeterministicAndStillRendersTheCommittedClip) {

@@ -1,7 +1,9 @@
-// The pipeline per frame on a real 400x300 clip, as `toonface replay` runs it (the same FrameLoop):
-// decode (VideoFileSource) + track (asm, dlib HOG detector) + solve (ICT-FaceKit) + render (jeeliz boy or
-// the Ready Player Me glTF avatar, 400x300, text overlay; optionally side by side with the camera).
-// Encoding is excluded. Skips when ../shared/data is absent.
+// The pipeline per frame on a real clip, as `toonface replay` runs it (the same FrameLoop): decode
+// (VideoFileSource, frames fit inside 640x480 as replay's default --input-size) + track (asm, dlib HOG
+// detector) + solve (ICT-FaceKit) + render (jeeliz boy or the Ready Player Me glTF avatar, 400x300, text
+// overlay; optionally side by side with the camera). Encoding is excluded. Inputs: the 400x300 VP8 clips,
+// and cap12 scaled to 640x480 and 1280x720 as MJPEG (what webcams send), made once with ffmpeg
+// (`-vf scale=W:H -c:v mjpeg -q:v 4`) into $TMPDIR/toonface-bench. Skips when ../shared/data is absent.
 //
 //   bench_pipeline [--benchmark_min_time=20]
 //
@@ -17,7 +19,9 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -36,15 +40,40 @@ double process_cpu_ms() {
   return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
-// Args: clip (0 cap12_edit, 1 cap13_edit2), side by side, avatar (0 jeeliz boy, 1 Ready Player Me glb).
+// cap12 scaled to width x height as MJPEG (made once; empty if ffmpeg fails).
+std::string mjpeg_clip(const std::string& source, int width, int height) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "toonface-bench";
+  const fs::path out = dir / ("cap12_edit_" + std::to_string(width) + "x" + std::to_string(height) + ".avi");
+  if (fs::exists(out)) return out.string();
+  fs::create_directories(dir);
+  const fs::path part = out.string() + ".part.avi";
+  const std::string command = "ffmpeg -loglevel error -y -i '" + source +
+                              "' -vf scale=" + std::to_string(width) + ":" + std::to_string(height) +
+                              " -c:v mjpeg -q:v 4 '" + part.string() + "'";
+  if (std::system(command.c_str()) != 0) return "";
+  fs::rename(part, out);
+  return out.string();
+}
+
+// Args: clip (0 cap12_edit, 1 cap13_edit2, 2 cap12 640x480 MJPEG, 3 cap12 1280x720 MJPEG), side by side,
+// avatar (0 jeeliz boy, 1 Ready Player Me glb).
 void BM_Pipeline(benchmark::State& state) {
-  const char* clips[] = {"video/cap12_edit.webm", "video/cap13_edit2.webm"};
+  const char* clips[] = {"video/cap12_edit.webm", "video/cap13_edit2.webm", "video/cap12_edit.webm",
+                         "video/cap12_edit.webm"};
   const char* avatars[] = {"meshes/jeeliz/boy", "avatars/rpm-brunette-t.glb"};
-  const std::string clip = test::data_file(clips[state.range(0)]);
+  std::string clip = test::data_file(clips[state.range(0)]);
   const std::string avatar_path = test::data_file(avatars[state.range(2)]);
   if (clip.empty() || avatar_path.empty()) {
     state.SkipWithError("needs ../shared/data (video clips, the avatar); set TOONFACE_DATA");
     return;
+  }
+  if (state.range(0) >= 2) {
+    clip = state.range(0) == 2 ? mjpeg_clip(clip, 640, 480) : mjpeg_clip(clip, 1280, 720);
+    if (clip.empty()) {
+      state.SkipWithError("cannot make the MJPEG clip with ffmpeg");
+      return;
+    }
   }
   auto t_load = Clock::now();
   const Avatar avatar = load_named_avatar(state.range(2) == 0 ? "boy" : avatar_path, test::data_dir());
@@ -64,7 +93,7 @@ void BM_Pipeline(benchmark::State& state) {
   std::unique_ptr<SourceFeed> feed;
   std::unique_ptr<PipelineRun> run;
   auto restart = [&] {  // a fresh stream: tracker state and calibration start over, as in a replay
-    source = std::make_unique<VideoFileSource>(clip);
+    source = std::make_unique<VideoFileSource>(clip, VideoFileOptions{.fit = {640, 480}});
     source->open();
     feed = std::make_unique<SourceFeed>(*source);
     run = std::make_unique<PipelineRun>("bench", config, avatar, StreamInfo{clip, source->info().size, 25.0},
@@ -103,14 +132,19 @@ void BM_Pipeline(benchmark::State& state) {
   state.counters["render_ms"] = render / n;
   state.counters["cpu_ms"] = cpu / n;
   state.counters["tracked"] = double(tracked) / n;
-  state.SetLabel(std::string(clips[state.range(0)]) + (config.view.side_by_side ? " side-by-side" : "") +
-                 " " + avatar.name());
+  const cv::Size native = source->info().native_size;
+  state.SetLabel(std::filesystem::path(clip).filename().string() + " " + std::to_string(native.width) + "x" +
+                 std::to_string(native.height) + (config.view.side_by_side ? " side-by-side" : "") + " " +
+                 avatar.name());
 }
 BENCHMARK(BM_Pipeline)
     ->ArgNames({"clip", "side", "avatar"})
     ->Args({0, 0, 0})
     ->Args({0, 1, 0})
     ->Args({1, 0, 0})
+    ->Args({2, 0, 0})
+    ->Args({3, 0, 0})
+    ->Args({3, 1, 0})
     ->Args({0, 0, 1})
     ->Args({1, 0, 1})
     ->Unit(benchmark::kMillisecond)

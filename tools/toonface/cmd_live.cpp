@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 
 void add_live_command(CLI::App& app) {
   struct Args {
-    std::string device, video, data, report, screenshot;
+    std::string device, video, data, report, screenshot, camera_size = "640x480";
     bool headless = false, panel = false, every_frame = false;
     float gain = 1.0f;
     long max_frames = 0;
@@ -39,6 +39,9 @@ void add_live_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("live", "Drive the avatar from the camera, live (window or headless)");
   cmd->add_option("--device,--camera", args->device, "camera device, e.g. /dev/video0 (default: the first)");
+  cmd->add_option("--camera-size", args->camera_size,
+                  "the capture size asked of the camera, WIDTHxHEIGHT (default 640x480; the driver picks the "
+                  "nearest it offers)");
   cmd->add_option("--video", args->video,
                   "play a video file at its own rate as if it were the camera (tests, latency measurements)");
   add_pipeline_flags(*cmd, args->flags, FlagSet::live);
@@ -61,7 +64,9 @@ void add_live_command(CLI::App& app) {
     if (!args->screenshot.empty() && args->headless)
       throw std::runtime_error("--screenshot needs the window (drop --headless)");
     std::string source_name;
-    std::unique_ptr<FrameSource> source = open_live_source(args->video, args->device, source_name);
+    const auto [camera_w, camera_h] = parse_size(args->camera_size, 7680, 4320, "--camera-size");
+    const std::unique_ptr<FrameSource> source = open_live_source(
+        args->video, args->device, source_name, {{camera_w, camera_h}, input_fit(args->flags)});
     if (!args->headless && !std::getenv("DISPLAY"))
       throw std::runtime_error(
           "cannot open a window: no display (DISPLAY is not set); use --headless, or run under xvfb-run");
@@ -94,8 +99,8 @@ void add_live_command(CLI::App& app) {
     if (window)
       shown = &run.loop().add_sink(std::make_unique<WindowSink>(
           *window, [&] { panel->draw(settings, panel_names, panel_values, panel_status); }));
-    std::fprintf(out, "live: %s (%dx%d, %.2f fps), %s, %s\n", source_name.c_str(), info.size.width,
-                 info.size.height, fps, run.description().c_str(), window ? "window" : "headless");
+    std::fprintf(out, "live: %s (%s, %.2f fps), %s, %s\n", source_name.c_str(), describe_size(info).c_str(),
+                 fps, run.description().c_str(), window ? "window" : "headless");
     std::fflush(out);
     // Warm up: a GL driver compiles its shader variants on the first draws.
     for (int i = 0; i < 3; ++i)

@@ -40,7 +40,8 @@ void add_replay_command(CLI::App& app) {
     const auto start = std::chrono::steady_clock::now();
     if (!std::filesystem::exists(args->video))
       throw std::runtime_error("video '" + args->video + "' does not exist");
-    std::unique_ptr<FrameSource> source = make_recorded_source(args->video);
+    std::unique_ptr<FrameSource> source =
+        make_recorded_source(args->video, Pacing::as_fast_as_possible, 25.0, input_fit(args->flags));
     source->open();
     const SourceInfo info = source->info();
     const double fps = info.fps > 0 ? info.fps : 25.0;
@@ -66,8 +67,8 @@ void add_replay_command(CLI::App& app) {
     }
     PipelineRun run("replay", config, avatar, {info.name, info.size, fps}, data, window.get());
     if (window) run.loop().add_sink(std::make_unique<WindowSink>(*window));
-    std::fprintf(out, "replay: %s (%dx%d, %.2f fps), %s, %s\n", info.name.c_str(), info.size.width,
-                 info.size.height, fps, run.description().c_str(), window ? "window" : "offscreen");
+    std::fprintf(out, "replay: %s (%s, %.2f fps), %s, %s\n", info.name.c_str(), describe_size(info).c_str(),
+                 fps, run.description().c_str(), window ? "window" : "offscreen");
 
     SourceFeed feed(*source);
     ProgressBar progress("replay", info.frame_count.value_or(0));
@@ -90,6 +91,8 @@ void add_replay_command(CLI::App& app) {
       pipeline_ms += result.stages.total(stage);
     nlohmann::json report = run.report();
     report["video"] = args->video;
+    report["input_size"] = {info.size.width, info.size.height};
+    report["native_size"] = {info.native_size.width, info.native_size.height};
     report["fps_without_encode"] = pipeline_ms > 0 ? 1000.0 * double(result.frames) / pipeline_ms : 0.0;
     report["interrupted"] = sigint.interrupted();
     report["seconds_total"] = seconds_since(start);

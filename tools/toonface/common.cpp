@@ -31,12 +31,19 @@ std::optional<std::string> find_data_dir(const std::string& flag) {
   return std::nullopt;
 }
 
-std::pair<int, int> parse_size(const std::string& text, int max_width, int max_height) {
+std::string describe_size(const SourceInfo& info) {
+  auto text = [](cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); };
+  if (info.native_size.area() == 0 || info.native_size == info.size) return text(info.size);
+  return text(info.native_size) + " decoded at " + text(info.size);
+}
+
+std::pair<int, int> parse_size(const std::string& text, int max_width, int max_height,
+                               const std::string& flag) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
   if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
       h < 16 || w > max_width || h > max_height)
-    throw std::invalid_argument("--size '" + text + "': use WIDTHxHEIGHT, e.g. 640x480 (16 to " +
+    throw std::invalid_argument(flag + " '" + text + "': use WIDTHxHEIGHT, e.g. 640x480 (16 to " +
                                 std::to_string(max_width) + " x " + std::to_string(max_height) + ")");
   return {w, h};
 }

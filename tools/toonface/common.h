@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the subcommands: finding the data folder, writing reports, progress bars.
+#include <capture/frame_source.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -16,9 +17,13 @@ std::optional<std::string> find_data_dir(const std::string& flag = "");
 /// \brief The project's source root (for committed annotations and models under it).
 std::string project_root();
 
+/// \brief "640x480", or "1280x720 decoded at 640x360" when the source shrinks its frames.
+std::string describe_size(const SourceInfo& info);
+
 /// \brief A WIDTHxHEIGHT flag value (e.g. "640x480"), each side 16 to its maximum.
 /// \throw std::invalid_argument naming the value and the accepted range.
-std::pair<int, int> parse_size(const std::string& text, int max_width, int max_height);
+std::pair<int, int> parse_size(const std::string& text, int max_width, int max_height,
+                               const std::string& flag = "--size");
 
 /// \brief Writes \p report as pretty JSON. \throw std::runtime_error if the file cannot be written.
 void write_report(const nlohmann::json& report, const std::string& path);

@@ -19,8 +19,8 @@ namespace toonface::cli {
 
 namespace {
 
-cv::Size parse_view_size(const std::string& text) {
-  const auto [w, h] = parse_size(text, 7680, 4320);
+cv::Size parse_view_size(const std::string& text, const std::string& flag = "--size") {
+  const auto [w, h] = parse_size(text, 7680, 4320, flag);
   return {w, h};
 }
 
@@ -62,7 +62,7 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
   cmd.add_option("--record", flags.record, "mp4 to write (the shown frames at the source's rate)");
   cmd.add_option("--weights", flags.weights, "weights CSV to write (Live Link Face layout)");
   cmd.add_option("--size", flags.size, "the avatar's image size, WIDTHxHEIGHT (default 400x300)")
-      ->check(checked_by(parse_view_size));
+      ->check(checked_by([](const std::string& v) { return parse_view_size(v); }));
   cmd.add_option("--raw-video", flags.raw_video,
                  "raw frames to a file, or - for stdout (size and rate printed on stderr), e.g. "
                  "`--raw-video - | ffmpeg -f rawvideo -pix_fmt bgr24 -s WxH -r FPS -i - out.mp4`");
@@ -87,6 +87,15 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set) {
                  "avatar (default: the avatar alone) or shown (the shown frame, side by side when it is)")
       ->check(CLI::IsMember({"avatar", "shown"}));
   if (set == FlagSet::play) return;
+  cmd.add_option("--input-size", flags.input_size,
+                 "camera and video frames are decoded shrunk to fit WIDTHxHEIGHT for tracking and showing "
+                 "(default 640x480; MJPEG at a reduced scale, so 1280x720 costs little more than 640x480), "
+                 "or native for their own size")
+      ->check([](const std::string& s) {
+        return s == "native"
+                   ? std::string()
+                   : checked_by([](const std::string& v) { return parse_view_size(v, "--input-size"); })(s);
+      });
   cmd.add_option("--tracker", flags.tracker, "landmark tracker: asm or dlib")
       ->check(CLI::IsMember({"asm", "dlib"}));
   add_blink_flags(cmd, flags.blink);
@@ -103,6 +112,10 @@ Avatar load_flagged_avatar(const PipelineFlags& flags, const std::optional<std::
   Avatar avatar = load_named_avatar(flags.avatar, data);
   if (!flags.drive_map.empty()) apply_drive_map(avatar, flags.drive_map);
   return avatar;
+}
+
+cv::Size input_fit(const PipelineFlags& flags) {
+  return flags.input_size == "native" ? cv::Size() : parse_view_size(flags.input_size, "--input-size");
 }
 
 PipelineConfig pipeline_config(const PipelineFlags& flags) {

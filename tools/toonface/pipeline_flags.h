@@ -28,6 +28,7 @@ struct PipelineFlags {
   std::string virtual_camera, virtual_camera_format = "yuyv", virtual_camera_size = "640x480",
                               virtual_camera_view = "avatar";
   std::string raw_video, raw_video_format = "bgr24";
+  std::string input_size = "640x480";  ///< camera and video frames fit inside it (or "native")
   std::string vmc, vmc_names = "arkit";
   const CLI::Option* vmc_option = nullptr;  ///< to tell --vmc alone (the default address) from no --vmc
 };
@@ -43,6 +44,10 @@ void add_pipeline_flags(CLI::App& cmd, PipelineFlags& flags, FlagSet set);
 /// \brief The avatar --avatar names, with --drive-map applied. \throw as load_named_avatar(),
 /// apply_drive_map().
 Avatar load_flagged_avatar(const PipelineFlags& flags, const std::optional<std::string>& data);
+
+/// \brief The size camera and video frames are shrunk to fit (--input-size; 0x0 for "native").
+/// \throw std::invalid_argument for a bad value.
+cv::Size input_fit(const PipelineFlags& flags);
 
 /// \brief The pipeline configuration the flags ask for. \throw std::invalid_argument for a bad --size or
 /// --background.
