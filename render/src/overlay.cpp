@@ -101,7 +101,10 @@ cv::Mat side_by_side(const cv::Mat& camera, const std::vector<cv::Point2f>& land
   cv::Mat out(size, CV_8UC3);
   const int camera_width = size.width - avatar.cols;
   cv::Mat left = out(cv::Rect(0, 0, camera_width, size.height));
-  cv::resize(camera, left, left.size(), 0, 0, camera.rows > size.height ? cv::INTER_AREA : cv::INTER_LINEAR);
+  // INTER_AREA only where bilinear would alias (shrinking by 2 or more): at other ratios OpenCV's area
+  // resize is a slow general path (1.3 ms for a 640x360 camera shown 533x300, against 0.1 ms).
+  cv::resize(camera, left, left.size(), 0, 0,
+             camera.rows >= 2 * size.height ? cv::INTER_AREA : cv::INTER_LINEAR);
   draw_landmarks(left, landmarks, double(camera_width) / camera.cols);
   avatar.copyTo(out(cv::Rect(camera_width, 0, avatar.cols, avatar.rows)));
   return out;
