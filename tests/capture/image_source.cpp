@@ -1,6 +1,7 @@
 // ImageSource: single image, folder, glob, and the errors of each.
 #include "capture/image_source.h"
 #include "capture/recorded_source.h"
+#include "open_error.h"
 
 #include "test_data.h"
 
@@ -26,12 +27,7 @@ std::vector<int> read_values(FrameSource& source) {
 
 std::string open_error(const std::string& pattern) {
   ImageSource source(pattern);
-  try {
-    source.open();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+  return test::open_error(source);
 }
 
 }  // namespace

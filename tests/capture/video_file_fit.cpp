@@ -4,6 +4,7 @@
 // promises (count, timestamps, truncation, pacing, interrupt, errors) holds on the MJPEG path too.
 #include "capture/fit_size.h"
 #include "capture/video_file_source.h"
+#include "open_error.h"
 
 #include "mjpeg_clip.h"
 #include "test_data.h"
@@ -61,12 +62,7 @@ std::vector<std::size_t> jpeg_starts(const std::string& bytes) {
 
 std::string open_error(const std::string& path, cv::Size fit) {
   VideoFileSource source(path, {.fit = fit});
-  try {
-    source.open();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+  return test::open_error(source);
 }
 
 }  // namespace

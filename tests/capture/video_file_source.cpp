@@ -1,5 +1,6 @@
 // VideoFileSource on a clip the test renders itself, on a real webcam clip, and on bad files.
 #include "capture/video_file_source.h"
+#include "open_error.h"
 
 #include "test_data.h"
 
@@ -45,12 +46,7 @@ std::string read_bytes(const std::string& path) {
 
 std::string open_error(const std::string& path) {
   VideoFileSource source(path);
-  try {
-    source.open();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
+  return test::open_error(source);
 }
 
 }  // namespace

@@ -41,10 +41,12 @@ std::string two_face_clip(const std::string& dir, const std::string& name, int c
   return r.code == 0 ? out : std::string();
 }
 
+// At its own size (960x300): shrunk to 640 wide, the right face (about 100 px) falls below the HOG
+// detector's 80 px and only one face is ever seen (README, troubleshooting).
 nlohmann::json replay(const std::string& clip, const std::string& face_flag, const std::string& report) {
   const CommandResult r =
       run_shell("EGL_PLATFORM=surfaceless " + std::string(TOONFACE_BIN) + " replay " + clip +
-                " --headless --avatar cartoon " + face_flag + " --report " + report);
+                " --headless --avatar cartoon --input-size native " + face_flag + " --report " + report);
   EXPECT_EQ(r.code, 0) << r.output;
   if (r.code != 0) return {};
   return nlohmann::json::parse(std::ifstream(report));
