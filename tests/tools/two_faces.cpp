@@ -19,6 +19,11 @@ using toonface::test::run_shell;
 constexpr int kFrames = 100;
 constexpr double kLeftWidth = 400;  // cap12's width: the left face is left of this, the right one after
 
+/// kLeftWidth in the pixels of the frames the report's positions are in (the clip shrunk to --input-size).
+double left_width(const nlohmann::json& report) {
+  return kLeftWidth * report["input_size"][0].get<double>() / report["native_size"][0].get<double>();
+}
+
 /// A two-face clip of kFrames frames in \p dir; when \p cover_to > \p cover_from, the left clip is
 /// covered with grey over frames [cover_from, cover_to) (its face leaves the view and comes back).
 /// Empty when ffmpeg fails (the failure is reported).
@@ -41,12 +46,12 @@ std::string two_face_clip(const std::string& dir, const std::string& name, int c
   return r.code == 0 ? out : std::string();
 }
 
-// At its own size (960x300): shrunk to 640 wide, the right face (about 100 px) falls below the HOG
-// detector's 80 px and only one face is ever seen (README, troubleshooting).
+// Shrunk to fit 640x480 (640x200): the right face is about 70 px there, found because the detector then
+// doubles the frame (PuppeteerOptions::detector_upsample).
 nlohmann::json replay(const std::string& clip, const std::string& face_flag, const std::string& report) {
   const CommandResult r =
       run_shell("EGL_PLATFORM=surfaceless " + std::string(TOONFACE_BIN) + " replay " + clip +
-                " --headless --avatar cartoon --input-size native " + face_flag + " --report " + report);
+                " --headless --avatar cartoon " + face_flag + " --report " + report);
   EXPECT_EQ(r.code, 0) << r.output;
   if (r.code != 0) return {};
   return nlohmann::json::parse(std::ifstream(report));
@@ -79,8 +84,8 @@ TEST_F(TwoFaces, EachRuleKeepsItsFaceThroughTheClip) {
   EXPECT_EQ(largest["faces"]["max_faces"], 2) << "the detector must see both faces";
   EXPECT_EQ(largest["face_switches"], 0);
   EXPECT_GT(largest["faces"]["center_x_min"].get<double>(), 0.0);
-  EXPECT_LT(largest["faces"]["center_x_max"].get<double>(), kLeftWidth) << largest.dump(1);
-  EXPECT_LT(largest["face_center_x_mean"].get<double>(), kLeftWidth);
+  EXPECT_LT(largest["faces"]["center_x_max"].get<double>(), left_width(largest)) << largest.dump(1);
+  EXPECT_LT(largest["face_center_x_mean"].get<double>(), left_width(largest));
 
   // center: capture4's face, on the right, nearer the image centre.
   const nlohmann::json center = replay(clip, "--face center", dir_ + "/center.json");
@@ -88,8 +93,8 @@ TEST_F(TwoFaces, EachRuleKeepsItsFaceThroughTheClip) {
   EXPECT_EQ(center["face_choice"], "center");
   EXPECT_GE(center["frames_tracked"].get<int>(), 0.9 * kFrames);
   EXPECT_EQ(center["face_switches"], 0);
-  EXPECT_GT(center["faces"]["center_x_min"].get<double>(), kLeftWidth) << center.dump(1);
-  EXPECT_GT(center["face_center_x_mean"].get<double>(), kLeftWidth);
+  EXPECT_GT(center["faces"]["center_x_min"].get<double>(), left_width(center)) << center.dump(1);
+  EXPECT_GT(center["face_center_x_mean"].get<double>(), left_width(center));
 }
 
 // The tracked (left) face leaves the view for 10 frames while the other stays: the tracker waits for it
@@ -105,15 +110,15 @@ TEST_F(TwoFaces, TrackedFaceLeavesAndComesBack) {
   EXPECT_GE(r["faces"]["waited"].get<int>(), 5) << "the other face was seen while waiting";
   EXPECT_GE(r["faces"]["kept_face"].get<int>(), 1) << "re-detected its face when it came back";
   EXPECT_EQ(r["face_switches"], 0);
-  EXPECT_LT(r["faces"]["center_x_max"].get<double>(), kLeftWidth) << r.dump(1);
+  EXPECT_LT(r["faces"]["center_x_max"].get<double>(), left_width(r)) << r.dump(1);
 
   const std::string gone = two_face_clip(dir_, "gone", 30, 80);
   ASSERT_FALSE(gone.empty());
   const nlohmann::json g = replay(gone, "--face largest", dir_ + "/gone.json");
   ASSERT_FALSE(g.empty());
   EXPECT_EQ(g["face_switches"], 1) << g.dump(1);
-  EXPECT_GT(g["faces"]["center_x_max"].get<double>(), kLeftWidth) << "the other face was taken";
-  EXPECT_LT(g["faces"]["center_x_min"].get<double>(), kLeftWidth);
+  EXPECT_GT(g["faces"]["center_x_max"].get<double>(), left_width(g)) << "the other face was taken";
+  EXPECT_LT(g["faces"]["center_x_min"].get<double>(), left_width(g));
 }
 
 TEST(TwoFacesFlags, UnknownFaceRuleIsAClearError) {

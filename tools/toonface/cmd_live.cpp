@@ -76,6 +76,7 @@ void add_live_command(CLI::App& app) {
 
     const std::optional<std::string> data = find_data_dir(args->data);
     PipelineConfig config = pipeline_config(args->flags);
+    config.puppeteer.detector_upsample = detector_upsample_for(info.size, info.native_size);
     config.render_always = true;  // the latency is measured to the rendered avatar
     const Avatar avatar = load_flagged_avatar(args->flags, data);
     std::unique_ptr<GlWindow> window;

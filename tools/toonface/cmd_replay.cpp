@@ -48,6 +48,7 @@ void add_replay_command(CLI::App& app) {
 
     const std::optional<std::string> data = find_data_dir(args->data);
     PipelineConfig config = pipeline_config(args->flags);
+    config.puppeteer.detector_upsample = detector_upsample_for(info.size, info.native_size);
     config.render_always = true;  // replay is a preview: its speed figure includes the render
     const Avatar avatar = load_flagged_avatar(args->flags, data);
     // A window when asked for (no --headless) and a display exists; else offscreen only.

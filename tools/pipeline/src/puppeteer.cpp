@@ -29,7 +29,7 @@ ExpressionTrackerOptions expression_options(cv::Size frame_size, const BlinkOpti
 
 Puppeteer::Puppeteer(const BlendshapeRig& face_rig, cv::Size frame_size, const PuppeteerOptions& options)
     : options_(options),
-      tracker_(make_landmark_fitter(options.tracker, options.model), make_face_detector("dlib"),
+      tracker_(make_landmark_fitter(options.tracker, options.model), make_dlib_hog_detector(options.detector_upsample),
                options.tracking),
       eyes_(EyeOpennessModel::load(default_eye_model_path())),
       expressions_(face_rig, expression_options(frame_size, options.blink)),

@@ -32,7 +32,14 @@ struct PuppeteerOptions {
   std::string model;            ///< its model file (empty: the tracker's own, see make_landmark_fitter)
   BlinkOptions blink;           ///< how eye closure becomes blink weights
   TrackerOptions tracking;      ///< detection, loss and face choice
+  /// Times a frame is doubled before face detection (which runs on the first frame and when the face is
+  /// lost). 1 for frames shrunk from the camera's size (detector_upsample_for()), so that faces as small as
+  /// at the camera's own size are still found (dlib's HOG needs about 80 px).
+  int detector_upsample = 0;
 };
+
+/// \brief The detector_upsample for frames of \p size decoded from a camera or video of \p native size.
+inline int detector_upsample_for(cv::Size size, cv::Size native) { return native.width > size.width ? 1 : 0; }
 
 /// \brief Tracks a face through a stream and turns each frame into ARKit weights and a head pose.
 ///
