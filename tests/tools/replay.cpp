@@ -80,10 +80,21 @@ TEST(Replay, ShortClipOneFramePerInputFrame) {
   EXPECT_GE(report["frames_tracked"].get<int>(), 20);  // the face is in view throughout
   for (const char* stage : {"decode", "track", "solve", "render", "encode"})
     EXPECT_TRUE(report["stages"][stage].contains("ms_median")) << stage;
+  EXPECT_EQ(report["renderer_gl"], "none (CPU back end)");
+  EXPECT_EQ(report["input_size"], nlohmann::json({frame.cols, frame.rows}));  // 400x300 fits: not shrunk
+  EXPECT_EQ(report["native_size"], report["input_size"]);
   std::ifstream csv(dir + "/out.csv");
   int lines = 0;
   for (std::string line; std::getline(csv, line);) ++lines;
   EXPECT_EQ(lines, 25);  // header + one row per frame
+
+  // The GL back end says what draws (here Mesa's llvmpipe; a real GPU's name where there is one).
+  const CommandResult gl = run("replay " + dir + " --headless --report " + dir + "/gl.json --avatar cartoon",
+                               "EGL_PLATFORM=surfaceless TOONFACE_RENDER_BACKEND=gl");
+  ASSERT_EQ(gl.code, 0) << gl.output;
+  const std::string renderer =
+      nlohmann::json::parse(std::ifstream(dir + "/gl.json"))["renderer_gl"].get<std::string>();
+  EXPECT_NE(renderer.find("OpenGL"), std::string::npos) << renderer;
 }
 
 TEST(Replay, MissingVideo) {

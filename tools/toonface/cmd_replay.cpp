@@ -93,7 +93,8 @@ void add_replay_command(CLI::App& app) {
     nlohmann::json report = run.report();
     report["video"] = args->video;
     report["input_size"] = {info.size.width, info.size.height};
-    report["native_size"] = {info.native_size.width, info.native_size.height};
+    const cv::Size native = info.native_size.area() > 0 ? info.native_size : info.size;
+    report["native_size"] = {native.width, native.height};
     report["fps_without_encode"] = pipeline_ms > 0 ? 1000.0 * double(result.frames) / pipeline_ms : 0.0;
     report["interrupted"] = sigint.interrupted();
     report["seconds_total"] = seconds_since(start);

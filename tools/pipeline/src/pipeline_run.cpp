@@ -86,6 +86,8 @@ nlohmann::json PipelineRun::report() const {
   r["source"] = stream_.name;
   r["source_fps"] = stream_.fps;
   r["avatar"] = avatar_.rig.name;
+  // What draws: "none (CPU back end)", or the GL driver and device (Mesa llvmpipe, or a real GPU).
+  if (view_) r["renderer_gl"] = view_->gl_description();
   if (puppeteer_) {
     r["solver_rig"] = face_rig_name_;
     r["tracker"] = config_.puppeteer.tracker;
