@@ -4,12 +4,12 @@
 // toon_shaders.h's fragment shader.
 #include "soft_rasterizer.h"
 
+#include "small_triangles.h"
+
 #include <algorithm>
 #include <stdexcept>
 #include <thread>
 #include <type_traits>
-
-#include "small_triangles.h"
 
 namespace toonface {
 

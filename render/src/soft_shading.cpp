@@ -168,10 +168,10 @@ void SoftRasterizer::setup_planes(int triangle, Band& band) const {
 
 namespace {
 
-// The attribute m = L[m] / L[0] at a pixel and its fwidth (|d/dx| + |d/dy| per pixel): the slope of a
-// ratio of planes, (d L[m] - value d L[0]) / L[0], with da, db the planes' steps to the next pixel.
-float slope(const float* L, const float* da, const float* db, float i0, int m, float& value) {
-  value = L[m] * i0;
+// The fwidth (|d/dx| + |d/dy| per pixel) of the attribute m = L[m] / L[0] at a pixel: the slope of a ratio
+// of planes, (d L[m] - value d L[0]) / L[0], with da, db the planes' steps to the next pixel.
+float slope(const float* L, const float* da, const float* db, float i0, int m) {
+  const float value = L[m] * i0;
   return (std::abs(da[m] - value * da[0]) + std::abs(db[m] - value * db[0])) * std::abs(i0);
 }
 
@@ -206,10 +206,9 @@ Terms toon_terms(const float* L, const float* da, const float* db, const Eigen::
   const float ndv = dot(n, v);
   t.rim = 1.f - std::max(ndv, 0.f);
   const float i0 = 1.f / L[0];
-  float unused;
-  t.fw_ndl = slope(L, da, db, i0, 7, unused);
-  t.fw_spec = slope(L, da, db, i0, 8, unused);
-  t.fw_rim = ndv > 0 ? slope(L, da, db, i0, 9, unused) : 0.f;
+  t.fw_ndl = slope(L, da, db, i0, 7);
+  t.fw_spec = slope(L, da, db, i0, 8);
+  t.fw_rim = ndv > 0 ? slope(L, da, db, i0, 9) : 0.f;
   return t;
 }
 
@@ -229,9 +228,7 @@ bool SoftRasterizer::surface_texel(int triangle, const Planes& p, float ndc_x, f
   for (int c = 0; c < 4; ++c) rgba[c] = 1.f;
   if (m.texture < 0 || !uvs_ || textures_[size_t(m.texture)].empty()) return true;
   const float i0 = 1.f / L[0];
-  float u, v;
-  slope(L, da, db, i0, 10, u);
-  slope(L, da, db, i0, 11, v);
+  const float u = L[10] * i0, v = L[11] * i0;
   const float dux = (da[10] - u * da[0]) * i0, dvx = (da[11] - v * da[0]) * i0;
   const float duy = (db[10] - u * db[0]) * i0, dvy = (db[11] - v * db[0]) * i0;
   sample(textures_[size_t(m.texture)], u, v,

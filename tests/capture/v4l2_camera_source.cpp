@@ -382,36 +382,23 @@ Frame first_frame(const FakeCamera& camera, cv::Size fit, SourceInfo* info = nul
 
 }  // namespace
 
-TEST(V4l2CameraSource, MjpegWithAFitIsDecodedAtTheDctScale) {
-  auto device = device_with(only_format(V4L2_PIX_FMT_MJPEG));
-  V4l2CameraSource source(device, "/dev/video0",
-                          {.width = 1280, .height = 720, .fps = 30, .fit = {640, 480}});
-  source.open();
-  EXPECT_EQ(source.format().width, 1280) << "the camera still captures at 720p";
-  EXPECT_EQ(source.info().size, cv::Size(640, 360));
-  EXPECT_EQ(source.info().native_size, cv::Size(1280, 720));
-  for (long n = 0; n < 4; ++n) {
-    auto frame = source.next();
-    ASSERT_TRUE(frame);
-    EXPECT_EQ(frame->image.size(), cv::Size(640, 360));
-    expect_colour(*frame, n, 3.0);
-  }
-}
-
-TEST(V4l2CameraSource, YuyvWithAFitIsConvertedShrunk) {
-  FakeCamera camera = only_format(V4L2_PIX_FMT_YUYV);
-  auto device = device_with(camera);
-  V4l2CameraSource source(device, "/dev/video0",
-                          {.width = 1280, .height = 720, .fps = 10, .fit = {640, 480}});
-  source.open();
-  ASSERT_EQ(fourcc_to_string(source.format().fourcc), "YUYV");
-  EXPECT_EQ(source.info().size, cv::Size(640, 360));
-  EXPECT_EQ(source.info().native_size, cv::Size(1280, 720));
-  for (long n = 0; n < 3; ++n) {
-    auto frame = source.next();
-    ASSERT_TRUE(frame);
-    EXPECT_EQ(frame->image.size(), cv::Size(640, 360));
-    expect_colour(*frame, n, 3.0);
+// MJPEG at the DCT scale that fits, YUYV converted shrunk: 720p captured, 640x360 handed out.
+TEST(V4l2CameraSource, FramesWithAFitAreDecodedShrunk) {
+  for (std::uint32_t fourcc : {V4L2_PIX_FMT_MJPEG, V4L2_PIX_FMT_YUYV}) {
+    auto device = device_with(only_format(fourcc));
+    V4l2CameraSource source(device, "/dev/video0",
+                            {.width = 1280, .height = 720, .fps = 30, .fit = {640, 480}});
+    source.open();
+    ASSERT_EQ(source.format().fourcc, fourcc);
+    EXPECT_EQ(source.format().width, 1280) << "the camera still captures at 720p";
+    EXPECT_EQ(source.info().size, cv::Size(640, 360));
+    EXPECT_EQ(source.info().native_size, cv::Size(1280, 720));
+    for (long n = 0; n < 3; ++n) {
+      auto frame = source.next();
+      ASSERT_TRUE(frame) << fourcc_to_string(fourcc);
+      EXPECT_EQ(frame->image.size(), cv::Size(640, 360));
+      expect_colour(*frame, n, 3.0);
+    }
   }
 }
 
